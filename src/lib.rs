@@ -18,6 +18,7 @@
 pub mod analysis;
 pub mod case;
 pub mod cli;
+pub mod drivetrain;
 pub mod dynamics;
 pub mod geometry;
 pub mod integrator;

@@ -1,165 +1,103 @@
-//! One run of the gear pair: initial state, transient, and the kept window sampled on the
-//! output grid of MODEL.md §5.
+//! One run of a drivetrain: initial state, transient, and the kept window sampled on the
+//! output grid (docs/model.md §5, docs/drivetrain.md §3).
 //!
 //! The output grid is `t_k = t_window + k·T_m/N` for `k = 0 … round(duration·N/T_m) − 1`,
-//! where `t_window = t0 + transient`. The run integrates once, straight through the transient
-//! and the window, to `t_window + count·T_m/N`: a whole number of sample intervals, so that a
-//! continuation can start exactly where the run ended.
+//! where `t_window = t0 + transient` and T_m is the nominal mesh period of the grid mesh. The
+//! run integrates once, straight through the transient and the window, to
+//! `t_window + count·T_m/N`: a whole number of sample intervals, so that a continuation can
+//! start exactly where the run ended.
+//!
+//! The integrator works on fixed-size state arrays. A drivetrain's state is padded with zeros to
+//! the next of a few sizes (12, 16, 24, 32, 48, 64, 96, 128; the paper's pair is exactly 12), so
+//! the stepping loop is compiled for a handful of sizes only; padding does not enter the error
+//! norm. Everything outside the integrator sees the state as a slice of its real length.
 //!
 //! Samples and located contact events go to a [`SampleSink`]; [`Recorder`] keeps them all (for
 //! `geardyn run`), a sweep uses a sink that keeps only statistics, so memory stays flat.
 
-use crate::dynamics::{
-    initial_state, Equations, GearPair, MeshState, Mode, SimulationSettings, State,
-};
-use crate::integrator::{
-    self, EndPoint, Event, HybridSystem, IntegrationError, Observer, Options, Statistics,
-    MAX_GUARDS,
-};
-use crate::mesh::{Contact, MeshPhase};
+use crate::drivetrain::{Assembly, MeshState, Modes, StartKind, StaticError, MAX_MESHES};
+use crate::dynamics::{GearPair, InitialState, SimulationSettings};
+use crate::integrator::{self, Event, IntegrationError, Observer, Options, Statistics};
+use crate::mesh::Contact;
 
-impl HybridSystem<12> for Equations {
-    type Mode = Mode;
-
-    #[inline(always)]
-    fn derivatives(&self, t: f64, y: &State, mode: &Mode, dy: &mut State) {
-        Equations::derivatives(self, t, y, mode, dy)
-    }
-
-    fn mode_end_time(&self, mode: &Mode) -> f64 {
-        match self.phase {
-            MeshPhase::Time if mode.segment.end.is_finite() => {
-                self.time_of_mesh_position(mode.segment.end)
-            }
-            _ => f64::INFINITY,
-        }
-    }
-
-    fn mode_after_end(&self, _t: f64, _y: &State, mode: &Mode) -> Mode {
-        Mode {
-            contact: mode.contact,
-            segment: self.stiffness.next_segment(&mode.segment),
-        }
-    }
-
-    #[inline]
-    fn guards(&self, t: f64, y: &State, mode: &Mode, out: &mut [f64; MAX_GUARDS]) -> usize {
-        let dte = self.dte(y);
-        let b0 = self.law.backlash;
-        let mut n = match mode.contact {
-            Contact::Drive => {
-                out[0] = dte - b0;
-                1
-            }
-            Contact::Separated => {
-                out[0] = b0 - dte;
-                out[1] = dte + b0;
-                2
-            }
-            Contact::Back => {
-                out[0] = -b0 - dte;
-                1
-            }
-        };
-        if self.phase == MeshPhase::Angle && mode.segment.end.is_finite() {
-            let u = self.mesh_position(t, y);
-            out[n] = mode.segment.end - u;
-            out[n + 1] = u - mode.segment.start;
-            n += 2;
-        }
-        n
-    }
-
-    /// δ ∓ b0 is linear in the state; the angle-driven mesh position is linear in t and θ1.
-    #[inline(always)]
-    fn guards_are_affine(&self, _mode: &Mode) -> bool {
-        true
-    }
-
-    fn mode_after_guard(&self, which: usize, t: f64, y: &State, mode: &Mode) -> Mode {
-        let contact_guards = if mode.contact == Contact::Separated {
-            2
-        } else {
-            1
-        };
-        if which < contact_guards {
-            let contact = match (mode.contact, which) {
-                (Contact::Drive, _) | (Contact::Back, _) => Contact::Separated,
-                (Contact::Separated, 0) => Contact::Drive,
-                (Contact::Separated, _) => Contact::Back,
-            };
-            Mode {
-                contact,
-                segment: mode.segment,
-            }
-        } else if which == contact_guards {
-            Mode {
-                contact: mode.contact,
-                segment: self.stiffness.next_segment(&mode.segment),
-            }
-        } else {
-            // The pinion turned backwards out of its segment (angle-driven mesh only).
-            Mode {
-                contact: mode.contact,
-                segment: self.stiffness.segment_at(self.mesh_position(t, y)),
-            }
-        }
-    }
-
-    fn absolute_tolerance(&self, atol: f64) -> State {
-        // atol is a length [m]; angles are weighed by their arc length on the base circle and
-        // velocities by the mesh circular frequency, so every component is judged in metres.
-        let (r1, r2) = self.base_radii();
-        let w = self.mesh_circular_frequency();
-        let mut tol = [
-            atol,
-            atol,
-            atol / r1,
-            atol,
-            atol,
-            atol / r2,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-        ];
-        for i in 0..6 {
-            tol[i + 6] = tol[i] * w;
-        }
-        tol
-    }
+/// One sample as a sink sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct SampleRef<'a> {
+    /// Time [s].
+    pub t: f64,
+    /// State (length n_states; see [`crate::drivetrain::assembly`]).
+    pub state: &'a [f64],
+    /// Every mesh's quantities, in mesh order.
+    pub meshes: &'a [MeshState],
+    /// The grid mesh's quantities (the pair's only mesh).
+    pub mesh: &'a MeshState,
+    /// The grid mesh's contact state.
+    pub contact: Contact,
+    /// Index of the grid mesh in `meshes`.
+    pub grid_mesh: usize,
 }
 
 /// Receives the kept window's samples and the located contact events.
 pub trait SampleSink {
-    /// Sample `index` of the output grid at time `t` [s].
-    fn sample(&mut self, index: usize, t: f64, state: &State, mesh: &MeshState, contact: Contact);
-    /// A located backlash crossing at `t` [s] with DTE `dte` [m] (any time, transient included).
-    fn contact_event(&mut self, _t: f64, _dte: f64, _before: Contact, _after: Contact) {}
+    /// Sample `index` of the output grid.
+    fn sample(&mut self, index: usize, sample: &SampleRef<'_>);
+    /// A located backlash crossing of mesh `mesh` at `t` [s] with DTE `dte` [m] (any time,
+    /// transient included).
+    fn contact_event(
+        &mut self,
+        _mesh: usize,
+        _t: f64,
+        _dte: f64,
+        _before: Contact,
+        _after: Contact,
+    ) {
+    }
 }
 
 /// Where a run starts.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Start {
     /// Start time [s].
     pub time: f64,
-    /// Start state.
-    pub state: State,
+    /// Start state (length n_states).
+    pub state: Vec<f64>,
     /// First step to try [s].
     pub first_step: Option<f64>,
 }
 
+/// Where a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndState {
+    /// Final time [s].
+    pub time: f64,
+    /// Final state (length n_states).
+    pub state: Vec<f64>,
+    /// Final modes.
+    pub modes: Modes,
+    /// Last step size proposed by the controller [s] (a good first step for a continuation).
+    pub next_step: f64,
+}
+
 /// What a run returns besides its samples.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct RunEnd {
-    /// Final time, state and mode.
-    pub end: EndPoint<12, Mode>,
+    /// Final time, state and modes.
+    pub end: EndState,
     /// Integrator statistics.
     pub statistics: Statistics,
     /// Number of samples delivered.
     pub samples: usize,
+}
+
+/// Why a run could not be done.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum RunError {
+    /// The integration failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// The initial state does not exist.
+    #[error(transparent)]
+    Static(#[from] StaticError),
 }
 
 /// The output grid of a run.
@@ -185,40 +123,90 @@ impl OutputGrid {
     }
 }
 
-/// A prepared run of one pair with one set of settings.
+/// A prepared run of one drivetrain with one set of settings.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    /// Right-hand side.
-    pub equations: Equations,
-    /// The pair.
-    pub pair: GearPair,
+    /// The assembled drivetrain.
+    pub assembly: Assembly,
     /// Run settings.
     pub settings: SimulationSettings,
+    /// How the run starts.
+    pub start: StartKind,
 }
 
 impl Simulation {
-    /// Prepares a run.
+    /// Prepares a run of the MODEL.md-format pair (its `"rest"` is the nominal rotation,
+    /// undeflected).
     pub fn new(pair: &GearPair, settings: &SimulationSettings) -> Self {
+        let start = match settings.initial_state {
+            InitialState::Static => StartKind::Static,
+            InitialState::Rest => StartKind::Nominal,
+        };
+        Self::of(Assembly::of_pair(pair), settings, start)
+    }
+
+    /// Prepares a run of an assembled drivetrain.
+    pub fn of(assembly: Assembly, settings: &SimulationSettings, start: StartKind) -> Self {
         Self {
-            equations: Equations::new(pair),
-            pair: pair.clone(),
+            assembly,
             settings: settings.clone(),
+            start,
         }
     }
 
+    /// Number of first-order states.
+    pub fn n_states(&self) -> usize {
+        self.assembly.n_states
+    }
+
+    /// Nominal mesh period of the grid mesh T_m [s].
+    pub fn mesh_period(&self) -> f64 {
+        self.assembly.grid_mesh_period()
+    }
+
+    /// Nominal mesh frequency of the grid mesh f_m [Hz].
+    pub fn mesh_frequency(&self) -> f64 {
+        1.0 / self.mesh_period()
+    }
+
+    /// Teeth of the grid mesh's driver and driven gear (the pair's z1, z2).
+    pub fn grid_mesh_teeth(&self) -> (u32, u32) {
+        let dt = &self.assembly.drivetrain;
+        let m = &dt.meshes[dt.grid_mesh];
+        (dt.gears[m.driver].teeth, dt.gears[m.driven].teeth)
+    }
+
+    /// Static force of the grid mesh k̄·(δ − b0) [N] in the static state (the pair's T1/R1);
+    /// NaN when there is no static state.
+    pub fn static_mesh_force(&self) -> f64 {
+        let Ok(y) = self.assembly.static_state() else {
+            return f64::NAN;
+        };
+        let k = self.assembly.drivetrain.grid_mesh;
+        let m = &self.assembly.drivetrain.meshes[k];
+        let modes = self.assembly.modes_at(0.0, &y);
+        let dte = self.assembly.mesh_state(k, 0.0, &y, &modes.meshes()[k]).dte;
+        m.stiffness.mean() * (dte - m.law.backlash)
+    }
+
+    /// Nominal speed of the driving body at t = 0 [rad/s] (the pair's ω1).
+    pub fn reference_speed(&self) -> f64 {
+        self.assembly.reference.speed
+    }
+
     /// The initial state chosen by the settings, at t = 0.
-    pub fn default_start(&self) -> Start {
-        Start {
+    pub fn default_start(&self) -> Result<Start, StaticError> {
+        Ok(Start {
             time: 0.0,
-            state: initial_state(&self.pair, self.settings.initial_state),
+            state: self.assembly.initial_state(self.start)?,
             first_step: None,
-        }
+        })
     }
 
     /// The output grid of a run started at `t0`.
     pub fn grid(&self, t0: f64) -> OutputGrid {
         let n = self.settings.samples_per_mesh_period as f64;
-        let tm = self.pair.mesh_period();
+        let tm = self.mesh_period();
         let count = (self.settings.duration * n / tm).round() as usize;
         OutputGrid {
             first: t0 + self.settings.transient,
@@ -229,7 +217,7 @@ impl Simulation {
 
     /// Integrator options of these settings.
     pub fn options(&self, first_step: Option<f64>) -> Options {
-        let tm = self.pair.mesh_period();
+        let tm = self.mesh_period();
         let method = match self.settings.method {
             crate::dynamics::Method::Dopri5 => integrator::Method::Dopri5 {
                 rtol: self.settings.rtol,
@@ -250,17 +238,15 @@ impl Simulation {
     }
 
     /// Runs from the settings' initial state.
-    pub fn run<K: SampleSink>(&self, sink: &mut K) -> Result<RunEnd, IntegrationError> {
-        self.run_from(self.default_start(), sink)
+    pub fn run<K: SampleSink>(&self, sink: &mut K) -> Result<RunEnd, RunError> {
+        let start = self.default_start()?;
+        self.run_from(start, sink)
     }
 
     /// Runs from `start`, delivering the kept window to `sink`.
-    pub fn run_from<K: SampleSink>(
-        &self,
-        start: Start,
-        sink: &mut K,
-    ) -> Result<RunEnd, IntegrationError> {
-        self.run_with_options(start, &self.options(start.first_step), sink)
+    pub fn run_from<K: SampleSink>(&self, start: Start, sink: &mut K) -> Result<RunEnd, RunError> {
+        let options = self.options(start.first_step);
+        self.run_with_options(start, &options, sink)
     }
 
     /// Runs from `start` with explicit integrator options.
@@ -269,28 +255,69 @@ impl Simulation {
         start: Start,
         options: &Options,
         sink: &mut K,
-    ) -> Result<RunEnd, IntegrationError> {
+    ) -> Result<RunEnd, RunError> {
+        assert_eq!(
+            start.state.len(),
+            self.n_states(),
+            "start state of the wrong length"
+        );
+        match self.n_states() {
+            0..=12 => self.run_sized::<12, K>(start, options, sink),
+            13..=16 => self.run_sized::<16, K>(start, options, sink),
+            17..=24 => self.run_sized::<24, K>(start, options, sink),
+            25..=32 => self.run_sized::<32, K>(start, options, sink),
+            33..=48 => self.run_sized::<48, K>(start, options, sink),
+            49..=64 => self.run_sized::<64, K>(start, options, sink),
+            65..=96 => self.run_sized::<96, K>(start, options, sink),
+            _ => self.run_sized::<128, K>(start, options, sink),
+        }
+    }
+
+    fn run_sized<const N: usize, K: SampleSink>(
+        &self,
+        start: Start,
+        options: &Options,
+        sink: &mut K,
+    ) -> Result<RunEnd, RunError> {
+        let n = self.n_states();
+        let mut y0 = [0.0; N];
+        y0[..n].copy_from_slice(&start.state);
         let grid = self.grid(start.time);
-        let mode = self.equations.mode_at(start.time, &start.state);
+        let modes = self.assembly.modes_at(start.time, &start.state);
+        let placeholder = MeshState {
+            dte: 0.0,
+            dte_rate: 0.0,
+            stiffness: 0.0,
+            damping: 0.0,
+            force: 0.0,
+            contact: Contact::Separated,
+        };
         let mut adaptor = Adaptor {
-            equations: &self.equations,
+            assembly: &self.assembly,
             grid,
             next: 0,
             sink,
+            meshes: [placeholder; MAX_MESHES],
+            grid_mesh: self.assembly.drivetrain.grid_mesh,
         };
         let mut statistics = Statistics::default();
         let end = integrator::integrate(
-            &self.equations,
+            &self.assembly,
             options,
             start.time,
-            start.state,
-            mode,
+            y0,
+            modes,
             grid.end(),
             &mut adaptor,
             &mut statistics,
         )?;
         Ok(RunEnd {
-            end,
+            end: EndState {
+                time: end.time,
+                state: end.state[..n].to_vec(),
+                modes: end.mode,
+                next_step: end.next_step,
+            },
             statistics,
             samples: adaptor.next,
         })
@@ -298,13 +325,15 @@ impl Simulation {
 }
 
 struct Adaptor<'a, K> {
-    equations: &'a Equations,
+    assembly: &'a Assembly,
     grid: OutputGrid,
     next: usize,
     sink: &'a mut K,
+    meshes: [MeshState; MAX_MESHES],
+    grid_mesh: usize,
 }
 
-impl<K: SampleSink> Observer<12, Mode> for Adaptor<'_, K> {
+impl<K: SampleSink, const N: usize> Observer<N, Modes> for Adaptor<'_, K> {
     #[inline]
     fn next_sample_time(&self) -> f64 {
         if self.next < self.grid.count {
@@ -314,40 +343,38 @@ impl<K: SampleSink> Observer<12, Mode> for Adaptor<'_, K> {
         }
     }
 
-    fn sample(&mut self, t: f64, y: &State, mode: &Mode) {
-        let mesh = self.equations.mesh_state(t, y, mode);
-        self.sink.sample(self.next, t, y, &mesh, mode.contact);
+    fn sample(&mut self, t: f64, y: &[f64; N], modes: &Modes) {
+        let k = self.assembly.n_meshes();
+        self.assembly.mesh_states(t, y, modes, &mut self.meshes);
+        let mesh = &self.meshes[self.grid_mesh];
+        let sample = SampleRef {
+            t,
+            state: &y[..self.assembly.n_states],
+            meshes: &self.meshes[..k],
+            mesh,
+            contact: mesh.contact,
+            grid_mesh: self.grid_mesh,
+        };
+        self.sink.sample(self.next, &sample);
         self.next += 1;
     }
 
-    fn event(&mut self, event: &Event<12>, before: &Mode, after: &Mode) {
-        if before.contact != after.contact {
-            self.sink.contact_event(
-                event.time,
-                self.equations.dte(&event.state),
-                before.contact,
-                after.contact,
-            );
+    fn event(&mut self, event: &Event<N>, before: &Modes, after: &Modes) {
+        for (k, (b, a)) in before.meshes().iter().zip(after.meshes()).enumerate() {
+            if b.contact != a.contact {
+                let dte = self.assembly.mesh_state(k, event.time, &event.state, a).dte;
+                self.sink
+                    .contact_event(k, event.time, dte, b.contact, a.contact);
+            }
         }
     }
-}
-
-/// One recorded sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// Time [s].
-    pub t: f64,
-    /// State.
-    pub state: State,
-    /// Mesh quantities (δ, δ̇, k, c, F_m).
-    pub mesh: MeshState,
-    /// Contact state.
-    pub contact: Contact,
 }
 
 /// A located contact change.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactEvent {
+    /// Mesh index.
+    pub mesh: usize,
     /// Time [s].
     pub t: f64,
     /// DTE there [m] (±b0 up to the root-finding resolution).
@@ -358,33 +385,74 @@ pub struct ContactEvent {
     pub after: Contact,
 }
 
-/// A sink that keeps every sample and event.
+/// A sink that keeps every sample and event, in flat arrays.
 #[derive(Debug, Clone, Default)]
 pub struct Recorder {
-    /// Samples of the kept window.
-    pub samples: Vec<Sample>,
+    n_states: usize,
+    n_meshes: usize,
+    grid_mesh: usize,
+    times: Vec<f64>,
+    states: Vec<f64>,
+    meshes: Vec<MeshState>,
     /// Located contact changes.
     pub events: Vec<ContactEvent>,
 }
 
 impl Recorder {
-    /// The DTE samples [m].
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// Sample `i`.
+    pub fn sample(&self, i: usize) -> SampleRef<'_> {
+        let meshes = &self.meshes[i * self.n_meshes..(i + 1) * self.n_meshes];
+        let mesh = &meshes[self.grid_mesh];
+        SampleRef {
+            t: self.times[i],
+            state: &self.states[i * self.n_states..(i + 1) * self.n_states],
+            meshes,
+            mesh,
+            contact: mesh.contact,
+            grid_mesh: self.grid_mesh,
+        }
+    }
+
+    /// The samples in order.
+    pub fn samples(&self) -> impl ExactSizeIterator<Item = SampleRef<'_>> + '_ {
+        (0..self.len()).map(|i| self.sample(i))
+    }
+
+    /// Sample times [s].
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The grid mesh's DTE samples [m].
     pub fn dte(&self) -> Vec<f64> {
-        self.samples.iter().map(|s| s.mesh.dte).collect()
+        self.samples().map(|s| s.mesh.dte).collect()
     }
 }
 
 impl SampleSink for Recorder {
-    fn sample(&mut self, _index: usize, t: f64, state: &State, mesh: &MeshState, contact: Contact) {
-        self.samples.push(Sample {
-            t,
-            state: *state,
-            mesh: *mesh,
-            contact,
-        });
+    fn sample(&mut self, _index: usize, s: &SampleRef<'_>) {
+        if self.times.is_empty() {
+            self.n_states = s.state.len();
+            self.n_meshes = s.meshes.len();
+            self.grid_mesh = s.grid_mesh;
+        }
+        self.times.push(s.t);
+        self.states.extend_from_slice(s.state);
+        self.meshes.extend_from_slice(s.meshes);
     }
-    fn contact_event(&mut self, t: f64, dte: f64, before: Contact, after: Contact) {
+    fn contact_event(&mut self, mesh: usize, t: f64, dte: f64, before: Contact, after: Contact) {
         self.events.push(ContactEvent {
+            mesh,
             t,
             dte,
             before,

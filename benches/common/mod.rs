@@ -3,9 +3,7 @@
 #![allow(dead_code)]
 
 use geardyn::case::{Case, CaseFile};
-use geardyn::dynamics::{MeshState, State};
-use geardyn::mesh::Contact;
-use geardyn::simulation::SampleSink;
+use geardyn::simulation::{SampleRef, SampleSink};
 use std::time::Instant;
 
 /// The paper case with `--set`-style overrides.
@@ -39,7 +37,8 @@ impl Default for DteStats {
 
 impl SampleSink for DteStats {
     #[inline]
-    fn sample(&mut self, _i: usize, _t: f64, _y: &State, mesh: &MeshState, _c: Contact) {
+    fn sample(&mut self, _i: usize, s: &SampleRef<'_>) {
+        let mesh = s.mesh;
         self.min = self.min.min(mesh.dte);
         self.max = self.max.max(mesh.dte);
         self.sum += mesh.dte;
@@ -53,8 +52,8 @@ pub struct DteTrace(pub Vec<f64>);
 
 impl SampleSink for DteTrace {
     #[inline]
-    fn sample(&mut self, _i: usize, _t: f64, _y: &State, mesh: &MeshState, _c: Contact) {
-        self.0.push(mesh.dte);
+    fn sample(&mut self, _i: usize, s: &SampleRef<'_>) {
+        self.0.push(s.mesh.dte);
     }
 }
 

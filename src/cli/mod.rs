@@ -90,6 +90,9 @@ pub enum CliError {
     /// The simulation could not be completed.
     #[error("the simulation failed: {0}")]
     Integration(#[from] IntegrationError),
+    /// The case has no static state to start from.
+    #[error("{0}")]
+    Static(#[from] crate::drivetrain::StaticError),
     /// An output file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {
@@ -103,11 +106,20 @@ pub enum CliError {
     Failed(String),
 }
 
+impl From<crate::simulation::RunError> for CliError {
+    fn from(e: crate::simulation::RunError) -> Self {
+        match e {
+            crate::simulation::RunError::Integration(e) => CliError::Integration(e),
+            crate::simulation::RunError::Static(e) => CliError::Static(e),
+        }
+    }
+}
+
 impl CliError {
     /// Process exit code: 2 for bad input, 1 for a failed computation.
     pub fn exit_code(&self) -> i32 {
         match self {
-            CliError::Case(_) | CliError::Flag { .. } => 2,
+            CliError::Case(_) | CliError::Flag { .. } | CliError::Static(_) => 2,
             _ => 1,
         }
     }

@@ -1,7 +1,7 @@
 //! `geardyn modes CASE`: natural frequencies and mode shapes of the linearised pair.
 
 use super::{CaseArgs, CliError};
-use crate::dynamics::natural_modes;
+use crate::drivetrain::Assembly;
 
 /// Arguments of `geardyn modes`.
 #[derive(Debug, clap::Args)]
@@ -15,7 +15,7 @@ pub struct Args {
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (_, case, _) = args.case.resolve()?;
-    let modes = natural_modes(&case.pair);
+    let modes = Assembly::of_pair(&case.pair).natural_modes();
     if args.json {
         let text =
             serde_json::to_string_pretty(&modes).map_err(|e| CliError::Failed(e.to_string()))?;
@@ -38,11 +38,11 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         } else {
             format!("{:.3}", m.frequency)
         };
-        print!("{:>4} {:>12} {:>10.4}", i, freq, m.mesh_energy_fraction);
-        for v in m.shape {
+        print!("{:>4} {:>12} {:>10.4}", i, freq, m.mesh_energy_fraction[0]);
+        for v in &m.shape {
             print!(" {v:>11.4e}");
         }
-        println!(" {:>11.4e}", m.dte_participation);
+        println!(" {:>11.4e}", m.dte_participation[0]);
     }
     Ok(())
 }

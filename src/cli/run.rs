@@ -67,7 +67,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     create_out_dir(&args.out)?;
     let csv = args.out.join("timeseries.csv");
     write_atomic(&csv, |w| {
-        timeseries::write_csv(w, &rec.samples, &sim.equations)
+        timeseries::write_csv(w, &rec, &sim.assembly, &timeseries::Columns::pair())
     })
     .map_err(|e| CliError::write(&csv, e))?;
     let path = args.out.join("spectrum.csv");
@@ -91,7 +91,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let st = &analysis.summary.stats;
     eprintln!(
         "geardyn run: {} samples, DTE {:.6e} … {:.6e} m, {} ({}, {:.3} impacts/T_m), {} steps in {:.1} ms → {}",
-        rec.samples.len(),
+        rec.len(),
         summary.dte.min,
         summary.dte.max,
         st.period_label,

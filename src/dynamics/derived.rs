@@ -1,8 +1,8 @@
 //! Quantities derived from a pair's parameters (printed by `geardyn check`, stored in
 //! `summary.json`).
 
-use super::modes::natural_modes;
 use super::pair::GearPair;
+use crate::drivetrain::Assembly;
 use serde::Serialize;
 use std::f64::consts::TAU;
 
@@ -86,7 +86,8 @@ impl DerivedQuantities {
             },
             torque_imbalance: pair.output_torque
                 - pair.input_torque * pair.gear.base_radius / pair.pinion.base_radius,
-            natural_frequencies: natural_modes(pair)
+            natural_frequencies: Assembly::of_pair(pair)
+                .natural_modes()
                 .iter()
                 .filter(|m| !m.rigid_body)
                 .map(|m| m.frequency)

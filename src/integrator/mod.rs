@@ -71,6 +71,17 @@ pub trait HybridSystem<const N: usize> {
 
     /// Absolute tolerance of each component (same units as the state).
     fn absolute_tolerance(&self, atol: f64) -> [f64; N];
+
+    /// Number of states that count in the error norm (the rest is zero padding).
+    fn active_states(&self) -> usize {
+        N
+    }
+
+    /// Cap on the magnitude a component's relative tolerance is taken of: the error weight is
+    /// `atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i)`.
+    fn relative_scale_cap(&self) -> [f64; N] {
+        [f64::INFINITY; N]
+    }
 }
 
 /// Integration method and its step control.

@@ -96,10 +96,19 @@ impl RunSummary {
         end: &RunEnd,
         wall_time_s: f64,
     ) -> Result<Self, AnalysisError> {
-        let column = |f: &dyn Fn(&crate::simulation::Sample) -> f64| -> Vec<f64> {
-            rec.samples.iter().map(f).collect()
+        let column = |f: &dyn Fn(&crate::simulation::SampleRef) -> f64| -> Vec<f64> {
+            rec.samples().map(|s| f(&s)).collect()
         };
-        let bearing = |i: usize| column(&|s| sim.equations.bearing_forces(&s.state)[i]);
+        let bearing = |i: usize| {
+            column(&|s| {
+                let (fx, fy) = sim.assembly.bearing_force(i / 2, s.state);
+                if i % 2 == 0 {
+                    fx
+                } else {
+                    fy
+                }
+            })
+        };
         let grid = sim.grid(0.0);
         let mesh_force = SignalStats::of(&column(&|s| s.mesh.force))?;
         let static_force = case.pair.static_mesh_force();
@@ -126,7 +135,7 @@ impl RunSummary {
                 start: grid.first,
                 end: grid.end(),
                 interval: grid.interval,
-                samples: rec.samples.len(),
+                samples: rec.len(),
             },
             derived: DerivedQuantities::of(&case.pair),
             solver: Solver {

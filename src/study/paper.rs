@@ -26,8 +26,8 @@ use crate::analysis::{
     amplitude_spectrum, classify_periodicity, AnalysisError, SignalStats, Spectrum, Window,
 };
 use crate::case::{Case, CaseError, CaseFile};
-use crate::dynamics::{natural_modes, DerivedQuantities};
-use crate::integrator::IntegrationError;
+use crate::drivetrain::Assembly;
+use crate::dynamics::DerivedQuantities;
 use crate::mesh::Contact;
 use crate::simulation::{Recorder, Simulation};
 use rayon::prelude::*;
@@ -165,7 +165,7 @@ pub enum StudyError {
         /// Which run.
         run: String,
         /// Why.
-        source: IntegrationError,
+        source: crate::simulation::RunError,
     },
     /// A run produced samples that cannot be analysed.
     #[error("run {run}: {source}")]
@@ -492,8 +492,7 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         m / stats.p2p
     };
     let section: Vec<[f64; 2]> = rec
-        .samples
-        .iter()
+        .samples()
         .step_by(n)
         .map(|s| [s.mesh.dte, s.mesh.dte_rate])
         .collect();
@@ -502,15 +501,14 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         .unwrap_or_else(|_| "too short".into());
     Ok(RunResult {
         spec: *spec,
-        t: rec.samples.iter().map(|s| s.t).collect(),
+        t: rec.times().to_vec(),
         mesh_period_residual: residual(n),
         revolution_residual: residual(n * teeth),
         poincare,
         crossings_total: rec.events.len(),
         crossings_window: rec.events.iter().filter(|e| e.t >= grid.first).count(),
         samples_out_of_contact: rec
-            .samples
-            .iter()
+            .samples()
             .filter(|s| s.contact != Contact::Drive)
             .count(),
         steps: end.statistics.accepted_steps,
@@ -734,10 +732,11 @@ pub fn run_study(
     }
     let (base, resolved) = config.base.resolve_both()?;
     let derived = DerivedQuantities::of(&base.pair);
-    let modes: Vec<(f64, f64)> = natural_modes(&base.pair)
+    let modes: Vec<(f64, f64)> = Assembly::of_pair(&base.pair)
+        .natural_modes()
         .iter()
         .filter(|m| !m.rigid_body)
-        .map(|m| (m.frequency, m.mesh_energy_fraction))
+        .map(|m| (m.frequency, m.mesh_energy_fraction[0]))
         .collect();
     let f_mesh = base.pair.mesh_frequency();
 

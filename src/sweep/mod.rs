@@ -65,7 +65,6 @@ mod tests;
 pub use table::{read_table, Table};
 
 use crate::case::{CaseError, CaseFile};
-use crate::dynamics::State;
 use crate::integrator::Statistics;
 use crate::simulation::{Simulation, Start};
 use rayon::prelude::*;
@@ -265,34 +264,33 @@ fn set_number(file: &mut CaseFile, key: &str, value: f64) -> Result<(), CaseErro
 }
 
 /// State carried from one point of a chain to the next (all f64 stored bit-exactly).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Carry {
     /// End time of the point [s].
     pub time: f64,
-    /// Its nominal pinion speed ω1 [rad/s].
+    /// Its nominal speed of the driving body (the pinion's ω1) [rad/s].
     pub omega1: f64,
     /// End state.
-    pub state: State,
+    pub state: Vec<f64>,
     /// Step size proposed at the end [s].
     pub next_step: f64,
 }
 
 impl Carry {
-    fn to_hex(self) -> Vec<String> {
+    fn to_hex(&self) -> Vec<String> {
         let mut v = vec![self.time, self.omega1, self.next_step];
         v.extend_from_slice(&self.state);
         v.iter().map(|x| format!("{:016x}", x.to_bits())).collect()
     }
     fn from_hex(v: &[String]) -> Option<Self> {
-        if v.len() != 15 {
+        if v.len() < 4 {
             return None;
         }
         let x: Vec<f64> = v
             .iter()
             .map(|s| u64::from_str_radix(s, 16).ok().map(f64::from_bits))
             .collect::<Option<_>>()?;
-        let mut state = [0.0; 12];
-        state.copy_from_slice(&x[3..]);
+        let state = x[3..].to_vec();
         Some(Carry {
             time: x[0],
             omega1: x[1],
@@ -335,20 +333,30 @@ pub fn compute_point(
     };
     let start = match carry {
         Some(c) => Start {
-            time: c.omega1 * c.time / sim.equations.omega1,
+            time: c.omega1 * c.time / sim.reference_speed(),
             state: c.state,
             first_step: Some(c.next_step),
         },
-        None => sim.default_start(),
+        None => match sim.default_start() {
+            Ok(s) => s,
+            Err(e) => {
+                return PointResult {
+                    point: *point,
+                    mesh_frequency_hz: sim.mesh_frequency(),
+                    outcome: Err(e.to_string()),
+                    carry: None,
+                }
+            }
+        },
     };
     let mut sink = SteadySink::new(&sim, start.time, spec.period_test);
-    let fm = sim.pair.mesh_frequency();
+    let fm = sim.mesh_frequency();
     match sim.run_from(start, &mut sink) {
         Ok(end) => {
             let carry = Carry {
                 time: end.end.time,
-                omega1: sim.equations.omega1,
-                state: end.end.state,
+                omega1: sim.reference_speed(),
+                state: end.end.state.clone(),
                 next_step: end.end.next_step,
             };
             let ok = end.end.state.iter().all(|x| x.is_finite());
@@ -538,13 +546,13 @@ pub fn run(
                 }
                 c.0 += 1;
             }
-            let r = compute_point(spec, base, p, carry);
-            carry = r.carry;
+            let r = compute_point(spec, base, p, carry.take());
+            carry = r.carry.clone();
             let line = JournalLine {
                 point: p.index,
                 row: columns.row(&r),
                 poincare: columns.poincare(&r),
-                carry: r.carry.map(Carry::to_hex),
+                carry: r.carry.as_ref().map(Carry::to_hex),
             };
             let mut text = serde_json::to_string(&line).expect("journal line serialises");
             text.push('\n');

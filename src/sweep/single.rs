@@ -71,22 +71,20 @@ pub fn analyse_run(
     test: PeriodTest,
 ) -> Result<RunAnalysis, AnalysisError> {
     let mut sink = SteadySink::new(sim, 0.0, test);
-    for (k, s) in rec.samples.iter().enumerate() {
-        sink.sample(k, s.t, &s.state, &s.mesh, s.contact);
+    for (k, s) in rec.samples().enumerate() {
+        sink.sample(k, &s);
     }
     for e in &rec.events {
-        sink.contact_event(e.t, e.dte, e.before, e.after);
+        sink.contact_event(e.mesh, e.t, e.dte, e.before, e.after);
     }
     let stats = sink.finish().map_err(|_| AnalysisError::Empty {
         what: "kept window",
     })?;
     let grid = sim.grid(0.0);
     let spectrum = amplitude_spectrum(&rec.dte(), grid.interval, Window::Rectangular)?;
-    let fm = sim.pair.mesh_frequency();
-    let (f1, f2) = (
-        fm / sim.pair.pinion.teeth as f64,
-        fm / sim.pair.gear.teeth as f64,
-    );
+    let fm = sim.mesh_frequency();
+    let (za, zb) = sim.grid_mesh_teeth();
+    let (f1, f2) = (fm / za as f64, fm / zb as f64);
     let df = spectrum.bin_width();
     let mesh_orders = [0.5, 1.0, 1.5, 2.0, 3.0, 4.0]
         .iter()
@@ -159,9 +157,9 @@ pub fn write_poincare_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> 
 /// Writes `time_history`, `spectrum`, `phase_portrait` and `poincare_map` (.svg and .png).
 pub fn write_run_plots(dir: &Path, rec: &Recorder, a: &RunAnalysis) -> Result<(), PlotError> {
     let um = 1e6;
-    let t: Vec<f64> = rec.samples.iter().map(|s| s.t).collect();
-    let d: Vec<f64> = rec.samples.iter().map(|s| s.mesh.dte * um).collect();
-    let v: Vec<f64> = rec.samples.iter().map(|s| s.mesh.dte_rate).collect();
+    let t: Vec<f64> = rec.samples().map(|s| s.t).collect();
+    let d: Vec<f64> = rec.samples().map(|s| s.mesh.dte * um).collect();
+    let v: Vec<f64> = rec.samples().map(|s| s.mesh.dte_rate).collect();
     let fm = a.summary.mesh_frequency_hz;
     if t.len() < 2 {
         return Ok(());

@@ -22,9 +22,8 @@
 use crate::analysis::{
     classify_periodicity, ContactCounts, ContactStatistics, Periodicity, SignalStats,
 };
-use crate::dynamics::{MeshState, State};
 use crate::mesh::Contact;
-use crate::simulation::{SampleSink, Simulation};
+use crate::simulation::{SampleRef, SampleSink, Simulation};
 use serde::{Deserialize, Serialize};
 
 /// When the Poincaré section samples the state.
@@ -118,6 +117,7 @@ pub struct SteadySink {
     sum_sq: f64,
     min: f64,
     max: f64,
+    grid_mesh: usize,
     force_max: f64,
     separated: usize,
     back: usize,
@@ -131,15 +131,15 @@ impl SteadySink {
     /// A sink for a run of `sim` started at `t0` [s].
     pub fn new(sim: &Simulation, t0: f64, test: PeriodTest) -> Self {
         let grid = sim.grid(t0);
-        let p = test
-            .section
-            .mesh_periods(sim.pair.pinion.teeth, sim.pair.gear.teeth) as f64;
+        let (za, zb) = sim.grid_mesh_teeth();
+        let p = test.section.mesh_periods(za, zb) as f64;
         Self {
             window_start: grid.first,
-            mesh_period: sim.pair.mesh_period(),
+            mesh_period: sim.mesh_period(),
+            grid_mesh: sim.assembly.drivetrain.grid_mesh,
             samples_per_section: p * sim.settings.samples_per_mesh_period as f64,
             section_periods: p,
-            static_force: sim.pair.static_mesh_force(),
+            static_force: sim.static_mesh_force(),
             test,
             n: 0,
             mean: 0.0,
@@ -229,14 +229,8 @@ impl SteadySink {
 
 impl SampleSink for SteadySink {
     #[inline]
-    fn sample(
-        &mut self,
-        _index: usize,
-        t: f64,
-        _state: &State,
-        mesh: &MeshState,
-        contact: Contact,
-    ) {
+    fn sample(&mut self, _index: usize, s: &SampleRef<'_>) {
+        let (t, mesh, contact) = (s.t, s.mesh, s.contact);
         let x = mesh.dte;
         self.n += 1;
         let d = x - self.mean;
@@ -256,8 +250,8 @@ impl SampleSink for SteadySink {
         }
     }
 
-    fn contact_event(&mut self, t: f64, _dte: f64, before: Contact, after: Contact) {
-        if t < self.window_start || before != Contact::Separated {
+    fn contact_event(&mut self, mesh: usize, t: f64, _dte: f64, before: Contact, after: Contact) {
+        if mesh != self.grid_mesh || t < self.window_start || before != Contact::Separated {
             return;
         }
         match after {

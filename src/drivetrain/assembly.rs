@@ -1,0 +1,589 @@
+//! The assembled drivetrain: degrees of freedom numbered once, every element resolved into a
+//! concrete, precomputed type, and the discrete mode (contact and stiffness segment of every
+//! mesh).
+//!
+//! # State vector
+//! `y = [q, q̇, z, padding]`: the `n_dof` coordinates q (for each gear with bearings x [m],
+//! y [m], θ [rad]; for a gear without them and for each rotor θ), their rates, then the extra
+//! states z (one per PI motor: the integral of its speed error [rad]), then zeros up to the
+//! integrator's array size. The angle coordinate of body i is θ_i = ψ_i − r_i(t), its total
+//! angle less the nominal rotation r_i(t) = ratio_i·R(t) of the drivetrain (R: the driving
+//! body's reference, a constant speed or a ramp; see [`Reference`]). For the paper's pair at
+//! constant speed this is MODEL.md's θ_i, and it keeps the coordinates small, so the relative
+//! tolerance applies to the vibration and not to the revolutions turned.
+//!
+//! The mechanics itself — forces, the closed-form solution of each body's mass block — is in
+//! [`super::rhs`]; the linearisation in [`super::linear`], the static state in
+//! [`super::statics`], the energy in [`super::energy`]. All read the elements built here.
+
+use super::drive::Reference;
+use super::kinematics::{Kinematics, TopologyError};
+use super::model::{BodyRef, Drivetrain, LoadLaw, MotorLaw};
+use crate::mesh::{Contact, MeshForceLaw, MeshPhase, Segment, StiffnessModel};
+use std::f64::consts::TAU;
+
+/// Most meshes an assembly can hold.
+pub const MAX_MESHES: usize = 16;
+
+/// Most first-order states an assembly can have (the largest integrator size).
+pub const MAX_STATES: usize = 128;
+
+/// The discrete state of one mesh, held fixed inside an integrator step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshMode {
+    /// Which flanks touch.
+    pub contact: Contact,
+    /// Smooth piece of the stiffness curve the mesh is in.
+    pub segment: Segment,
+}
+
+/// The discrete state of the whole drivetrain: one [`MeshMode`] per mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Modes {
+    len: u8,
+    pub(super) meshes: [MeshMode; MAX_MESHES],
+}
+
+impl Modes {
+    /// The mesh modes, one per mesh in order.
+    #[inline(always)]
+    pub fn meshes(&self) -> &[MeshMode] {
+        &self.meshes[..self.len as usize]
+    }
+
+    /// Mutable access to the mesh modes.
+    #[inline(always)]
+    pub fn meshes_mut(&mut self) -> &mut [MeshMode] {
+        &mut self.meshes[..self.len as usize]
+    }
+
+    pub(super) fn from_slice(modes: &[MeshMode]) -> Modes {
+        let filler = MeshMode {
+            contact: Contact::Separated,
+            segment: Segment {
+                index: 0,
+                start: 0.0,
+                end: f64::INFINITY,
+                constant_stiffness: f64::NAN,
+            },
+        };
+        let mut out = Modes {
+            len: modes.len() as u8,
+            meshes: [filler; MAX_MESHES],
+        };
+        out.meshes[..modes.len()].copy_from_slice(modes);
+        out
+    }
+}
+
+/// Mesh quantities at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshState {
+    /// Dynamic transmission error δ [m] (deflection along the line of action).
+    pub dte: f64,
+    /// Its rate δ̇ [m/s].
+    pub dte_rate: f64,
+    /// Mesh stiffness k_m [N/m].
+    pub stiffness: f64,
+    /// Mesh damping c_m [N·s/m] (applied only in contact).
+    pub damping: f64,
+    /// Mesh force along the line of action F_m [N].
+    pub force: f64,
+    /// Which flanks touch.
+    pub contact: Contact,
+}
+
+/// Lateral coordinates of a gear centre and its bearing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Lateral {
+    pub x: usize,
+    pub y: usize,
+    pub vx: usize,
+    pub vy: usize,
+    pub kx: f64,
+    pub ky: f64,
+    pub cx: f64,
+    pub cy: f64,
+}
+
+/// A body (gear or rotor) with its coordinates and precomputed constants.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Body {
+    /// Index of θ and of θ̇ in the state.
+    pub psi: usize,
+    pub vpsi: usize,
+    pub lateral: Option<Lateral>,
+    pub mass: f64,
+    pub inertia: f64,
+    pub inv_mass: f64,
+    pub inv_inertia: f64,
+    /// 1/(I + m·ρ²): a gear whose centre is fixed turns about it.
+    pub inv_inertia_about_centre: f64,
+    /// m·g [N].
+    pub weight: f64,
+    pub rho: f64,
+    pub beta: f64,
+    /// Sense of rotation, +1 or −1.
+    pub sense: i8,
+    /// Speed per unit speed of the driving body [-].
+    pub ratio: f64,
+    /// Nominal speed Ω_i = ratio·(reference speed) [rad/s] (constant reference).
+    pub speed: f64,
+    /// The angle is prescribed by a constant-speed motor (its equation is dropped).
+    pub prescribed: bool,
+    /// Base radius [m] (0 for a rotor), for the angle tolerance.
+    pub radius: f64,
+}
+
+/// A mesh with its coordinates and precomputed constants.
+#[derive(Debug, Clone)]
+pub(super) struct MeshElement {
+    /// δ = Σ_j coef_j·y[index_j] over (x_a, y_a, θ_a, x_b, y_b, θ_b): coefficients
+    /// (n_x, n_y, R_a, −n_x, −n_y, −R_b); a gear without bearings has zero lateral
+    /// coefficients (and its angle's index in their place).
+    pub index: [usize; 6],
+    /// The same for δ̇ (indices of the rates).
+    pub rate_index: [usize; 6],
+    pub coef: [f64; 6],
+    /// Line of action n (in the fixed frame).
+    pub nx: f64,
+    pub ny: f64,
+    pub ra: f64,
+    pub rb: f64,
+    pub psi_a: usize,
+    pub psi_b: usize,
+    /// Index of the driver body.
+    pub driver: usize,
+    pub law: MeshForceLaw,
+    pub stiffness: StiffnessModel,
+    pub phase: MeshPhase,
+    pub phase_offset: f64,
+    /// z_driver/2π [cycles/rad].
+    pub cycles_per_radian: f64,
+    /// Driver speed that drives a time-phased mesh [rad/s].
+    pub time_speed: f64,
+    /// Mesh damping of the (at most two) constant stiffness levels, computed once.
+    pub damping_levels: [(f64, f64); 2],
+}
+
+/// A shaft between two bodies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct ShaftElement {
+    pub a: usize,
+    pub b: usize,
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+/// A motor with its body and, for a PI motor, its integral state.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct MotorElement {
+    pub body: usize,
+    pub law: MotorLaw,
+    /// Set-speed profile (constant-speed and PI motors).
+    pub set_speed: Reference,
+    /// State index of the PI integral.
+    pub integral: Option<usize>,
+}
+
+/// A load with its body.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct LoadElement {
+    pub body: usize,
+    pub law: LoadLaw,
+}
+
+/// The drivetrain as the integrator sees it.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// The description it was built from.
+    pub drivetrain: Drivetrain,
+    /// Senses and ratios.
+    pub kinematics: Kinematics,
+    /// Number of coordinates.
+    pub n_dof: usize,
+    /// Number of first-order states (2·n_dof + extra states).
+    pub n_states: usize,
+    /// The nominal rotation R(t) of the driving body.
+    pub reference: Reference,
+    /// True when the reference is ramped (else r_i(t) = Ω_i·t).
+    pub(super) ramped: bool,
+    /// True when a motor has a PI integral state.
+    pub(super) has_pi: bool,
+    pub(super) bodies: Vec<Body>,
+    pub(super) meshes: Vec<MeshElement>,
+    pub(super) shafts: Vec<ShaftElement>,
+    pub(super) motors: Vec<MotorElement>,
+    pub(super) loads: Vec<LoadElement>,
+    /// Nominal mesh circular frequency of the grid mesh 2π·f_m [rad/s].
+    pub(super) grid_mesh_circular_frequency: f64,
+}
+
+/// A drivetrain that cannot be assembled.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum AssemblyError {
+    /// Senses or ratios contradict, or a body is not connected.
+    #[error(transparent)]
+    Topology(#[from] TopologyError),
+    /// More meshes or states than the integrator sizes allow.
+    #[error("the drivetrain has {what} = {value}, more than the {limit} geardyn can integrate")]
+    TooLarge {
+        /// What is too large.
+        what: &'static str,
+        /// Its value.
+        value: usize,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+impl Assembly {
+    /// Numbers the coordinates and resolves the elements. `reference` is the driving body's
+    /// nominal rotation; `time_speed` the driving body's speed that time-phased meshes follow.
+    pub fn new(
+        dt: &Drivetrain,
+        reference: Reference,
+        time_speed: f64,
+    ) -> Result<Assembly, AssemblyError> {
+        let kin = Kinematics::of(dt)?;
+        if dt.meshes.len() > MAX_MESHES {
+            return Err(AssemblyError::TooLarge {
+                what: "meshes",
+                value: dt.meshes.len(),
+                limit: MAX_MESHES,
+            });
+        }
+        let prescribed: Vec<BodyRef> = dt
+            .motors
+            .iter()
+            .filter(|m| matches!(m.law, MotorLaw::ConstantSpeed { .. }))
+            .map(|m| m.on)
+            .collect();
+        let (mut bodies, n_dof) = number_bodies(dt, &kin, &reference, &prescribed);
+        let n_pi = dt
+            .motors
+            .iter()
+            .filter(|m| matches!(m.law, MotorLaw::Pi { .. }))
+            .count();
+        let n_states = 2 * n_dof + n_pi;
+        if n_states > MAX_STATES {
+            return Err(AssemblyError::TooLarge {
+                what: "first-order states",
+                value: n_states,
+                limit: MAX_STATES,
+            });
+        }
+        for b in &mut bodies {
+            b.vpsi = b.psi + n_dof;
+            if let Some(l) = b.lateral.as_mut() {
+                l.vx = l.x + n_dof;
+                l.vy = l.y + n_dof;
+            }
+        }
+        let index = |r: BodyRef| dt.bodies().position(|b| b == r).expect("body exists");
+        let meshes = dt
+            .meshes
+            .iter()
+            .map(|m| {
+                let (a, b) = (
+                    index(BodyRef::Gear(m.driver)),
+                    index(BodyRef::Gear(m.driven)),
+                );
+                mesh_element(
+                    m,
+                    &bodies[a],
+                    &bodies[b],
+                    a,
+                    kin.gear_sense[m.driver],
+                    time_speed,
+                )
+            })
+            .collect();
+        let shafts = dt
+            .shafts
+            .iter()
+            .map(|s| ShaftElement {
+                a: bodies[index(s.a)].psi,
+                b: bodies[index(s.b)].psi,
+                stiffness: s.stiffness,
+                damping: s.damping,
+            })
+            .collect();
+        let mut next_extra = 2 * n_dof;
+        let motors = dt
+            .motors
+            .iter()
+            .map(|m| {
+                let integral = matches!(m.law, MotorLaw::Pi { .. }).then(|| {
+                    next_extra += 1;
+                    next_extra - 1
+                });
+                MotorElement {
+                    body: index(m.on),
+                    set_speed: Reference {
+                        speed: m.law.own_speed().unwrap_or(0.0),
+                        ramp: m.ramp,
+                    },
+                    law: m.law.clone(),
+                    integral,
+                }
+            })
+            .collect();
+        let loads = dt
+            .loads
+            .iter()
+            .map(|l| LoadElement {
+                body: index(l.on),
+                law: l.law.clone(),
+            })
+            .collect();
+        let grid = &dt.meshes[dt.grid_mesh.min(dt.meshes.len().saturating_sub(1))];
+        let grid_speed = kin.gear_ratio[grid.driver] * grid_reference_speed(dt, &reference);
+        Ok(Assembly {
+            drivetrain: dt.clone(),
+            kinematics: kin,
+            n_dof,
+            n_states,
+            ramped: reference.ramp.is_some(),
+            has_pi: n_pi > 0,
+            reference,
+            bodies,
+            meshes,
+            shafts,
+            motors,
+            loads,
+            grid_mesh_circular_frequency: dt.gears[grid.driver].teeth as f64 * grid_speed,
+        })
+    }
+
+    /// State indices of body `i`'s angle and, when it has bearings, of its x and y.
+    pub fn body_coordinates(&self, i: usize) -> (usize, Option<(usize, usize)>) {
+        let b = &self.bodies[i];
+        (b.psi, b.lateral.map(|l| (l.x, l.y)))
+    }
+
+    /// Number of meshes.
+    pub fn n_meshes(&self) -> usize {
+        self.meshes.len()
+    }
+
+    /// Names of the coordinates (`x.<gear>`, `y.<gear>`, `theta.<body>`) in state order.
+    pub fn dof_names(&self) -> Vec<String> {
+        let mut names = vec![String::new(); self.n_dof];
+        for (body, b) in self.drivetrain.bodies().zip(&self.bodies) {
+            let label = self.drivetrain.body_label(body);
+            names[b.psi] = format!("theta.{label}");
+            if let Some(l) = b.lateral {
+                names[l.x] = format!("x.{label}");
+                names[l.y] = format!("y.{label}");
+            }
+        }
+        names
+    }
+
+    /// The output-grid mesh period T_m [s] at the nominal speed.
+    pub fn grid_mesh_period(&self) -> f64 {
+        TAU / self.grid_mesh_circular_frequency
+    }
+
+    /// Nominal rotation r_i(t) of body `i` [rad].
+    #[inline(always)]
+    pub(super) fn reference_angle(&self, b: &Body, t: f64) -> f64 {
+        if self.ramped {
+            b.ratio * self.reference.angle(t)
+        } else {
+            b.speed * t
+        }
+    }
+
+    /// Nominal speed ṙ_i(t) of body `i` [rad/s].
+    #[inline(always)]
+    pub(super) fn reference_speed(&self, b: &Body, t: f64) -> f64 {
+        if self.ramped {
+            b.ratio * self.reference.speed_at(t)
+        } else {
+            b.speed
+        }
+    }
+
+    /// Total speed ψ̇ of body index `i` in state `y` at `t` [rad/s].
+    #[inline(always)]
+    pub fn body_speed(&self, i: usize, t: f64, y: &[f64]) -> f64 {
+        let b = &self.bodies[i];
+        self.reference_speed(b, t) + y[b.vpsi]
+    }
+
+    /// Mesh position u [cycles] of mesh `m` at `t`, state `y`.
+    #[inline(always)]
+    pub(super) fn mesh_position(&self, m: &MeshElement, t: f64, y: &[f64]) -> f64 {
+        let angle = match m.phase {
+            MeshPhase::Time => m.time_speed * t,
+            MeshPhase::Angle => self.reference_angle(&self.bodies[m.driver], t) + y[m.psi_a],
+        };
+        angle * m.cycles_per_radian + m.phase_offset
+    }
+
+    /// Time at which a time-phased mesh reaches mesh position `u` [s].
+    pub(super) fn time_of_mesh_position(&self, m: &MeshElement, u: f64) -> f64 {
+        (u - m.phase_offset) / (m.cycles_per_radian * m.time_speed)
+    }
+
+    /// The discrete modes that state `y` at `t` is in.
+    pub fn modes_at(&self, t: f64, y: &[f64]) -> Modes {
+        let modes: Vec<MeshMode> = self
+            .meshes
+            .iter()
+            .map(|m| MeshMode {
+                contact: Contact::of(m.dte(y), m.law.backlash),
+                segment: m.stiffness.segment_at(self.mesh_position(m, t, y)),
+            })
+            .collect();
+        Modes::from_slice(&modes)
+    }
+}
+
+/// The speed [rad/s] of the driving body that sets the output grid (docs/drivetrain.md §3):
+/// the first motor's set or own speed, else its initial speed, else the reference speed.
+fn grid_reference_speed(dt: &Drivetrain, reference: &Reference) -> f64 {
+    let Some(m) = dt.motors.first() else {
+        return reference.speed;
+    };
+    let own = m.law.own_speed().filter(|&w| w > 0.0);
+    let ramp = m.ramp.map(|r| r.to_speed).filter(|&w| w > 0.0);
+    own.or(ramp)
+        .or(m.initial_speed.filter(|&w| w > 0.0))
+        .unwrap_or(reference.speed)
+}
+
+/// Numbers the coordinates body by body (gears in order, then rotors): x, y, θ for a gear with
+/// bearings, θ otherwise.
+fn number_bodies(
+    dt: &Drivetrain,
+    kin: &Kinematics,
+    reference: &Reference,
+    prescribed: &[BodyRef],
+) -> (Vec<Body>, usize) {
+    let mut next = 0;
+    let mut bodies = Vec::new();
+    for body in dt.bodies() {
+        let ratio = kin.ratio(body);
+        let (mass, inertia, rho, beta, radius, bearing) = match body {
+            BodyRef::Gear(i) => {
+                let g = &dt.gears[i];
+                (
+                    g.mass,
+                    g.inertia,
+                    g.eccentricity,
+                    g.eccentricity_phase,
+                    g.base_radius,
+                    g.bearing,
+                )
+            }
+            BodyRef::Rotor(i) => (0.0, dt.rotors[i].inertia, 0.0, 0.0, 0.0, None),
+        };
+        let lateral = bearing.map(|b| {
+            next += 2;
+            Lateral {
+                x: next - 2,
+                y: next - 1,
+                vx: 0,
+                vy: 0,
+                kx: b.stiffness_x,
+                ky: b.stiffness_y,
+                cx: b.damping_x,
+                cy: b.damping_y,
+            }
+        });
+        let psi = next;
+        next += 1;
+        bodies.push(Body {
+            psi,
+            vpsi: 0,
+            lateral,
+            mass,
+            inertia,
+            inv_mass: if mass > 0.0 { 1.0 / mass } else { 0.0 },
+            inv_inertia: 1.0 / inertia,
+            inv_inertia_about_centre: 1.0 / (inertia + mass * rho * rho),
+            weight: mass * dt.gravity,
+            rho,
+            beta,
+            sense: kin.sense(body),
+            ratio,
+            speed: nominal_speed(dt, kin, body, reference.speed),
+            prescribed: prescribed.contains(&body),
+            radius,
+        });
+    }
+    (bodies, next)
+}
+
+/// Ω_i of `body` for driving speed `speed`, propagated along the path the kinematics took, as
+/// the pair writes it (Ω_b = Ω_a·z_a/z_b).
+fn nominal_speed(dt: &Drivetrain, kin: &Kinematics, body: BodyRef, speed: f64) -> f64 {
+    if body == kin.root {
+        return speed;
+    }
+    // The ratio is exact to rounding; for the paper's pair (one mesh from the root) compute
+    // ω2 = ω1·z1/z2 in that order.
+    if let BodyRef::Gear(g) = body {
+        for m in &dt.meshes {
+            if m.driven == g && BodyRef::Gear(m.driver) == kin.root {
+                return speed * dt.gears[m.driver].teeth as f64 / dt.gears[g].teeth as f64;
+            }
+        }
+    }
+    speed * kin.ratio(body)
+}
+
+fn mesh_element(
+    m: &super::model::Mesh,
+    a: &Body,
+    b: &Body,
+    driver: usize,
+    driver_sense: i8,
+    time_speed: f64,
+) -> MeshElement {
+    let alpha = m.geometry.operating_pressure_angle;
+    let (sa, ca) = alpha.sin_cos();
+    let (sg, cg) = m.centre_line.sin_cos();
+    let s = driver_sense as f64;
+    // n = sin α·e + cos α·s_a·(−sin γ, cos γ), e = (cos γ, sin γ).
+    let nx = sa * cg + ca * s * -sg;
+    let ny = sa * sg + ca * s * cg;
+    let side = |body: &Body, sign: f64, r: f64| match body.lateral {
+        Some(l) => (
+            [l.x, l.y, body.psi],
+            [l.vx, l.vy, body.vpsi],
+            [sign * nx, sign * ny, sign * r],
+        ),
+        None => ([body.psi; 3], [body.vpsi; 3], [0.0, 0.0, sign * r]),
+    };
+    let (ia, va, ca) = side(a, 1.0, m.geometry.pinion.base);
+    let (ib, vb, cb) = side(b, -1.0, m.geometry.gear.base);
+    let cat = |p: [usize; 3], q: [usize; 3]| [p[0], p[1], p[2], q[0], q[1], q[2]];
+    let levels = match &m.stiffness {
+        StiffnessModel::Rectangular { single, double, .. } => [*double, *single],
+        StiffnessModel::Constant { stiffness } => [*stiffness, *stiffness],
+        _ => [f64::NAN, f64::NAN],
+    };
+    MeshElement {
+        index: cat(ia, ib),
+        rate_index: cat(va, vb),
+        coef: [ca[0], ca[1], ca[2], cb[0], cb[1], cb[2]],
+        nx,
+        ny,
+        ra: m.geometry.pinion.base,
+        rb: m.geometry.gear.base,
+        psi_a: a.psi,
+        psi_b: b.psi,
+        driver,
+        law: m.law,
+        stiffness: m.stiffness.clone(),
+        phase: m.phase,
+        phase_offset: m.phase_offset,
+        cycles_per_radian: m.geometry.pinion.teeth as f64 / TAU,
+        time_speed: time_speed * a.ratio,
+        damping_levels: levels.map(|k| (k, m.law.damping(k))),
+    }
+}

@@ -1,0 +1,116 @@
+//! Drivetrains assembled from elements (docs/drivetrain.md): gears, rotors, shafts, bearings,
+//! meshes, motors and loads.
+//!
+//! The layers, from description to the integrator:
+//! [`model`] (the resolved elements, plain data) → [`kinematics`] (senses and speed ratios) →
+//! [`assembly`] (coordinates numbered, elements made concrete) → [`rhs`] (forces and the
+//! closed-form mass blocks: the right-hand side and the guards the integrator sees),
+//! [`linear`] (M, C, K and natural modes), [`statics`] (initial states), [`energy`]. The motor
+//! and load laws are in [`drive`]. The paper's pair is one drivetrain among many:
+//! [`Drivetrain::from_pair`].
+
+pub mod assembly;
+pub mod drive;
+pub mod energy;
+pub mod kinematics;
+pub mod linear;
+pub mod model;
+pub mod rhs;
+pub mod statics;
+
+pub use assembly::{Assembly, AssemblyError, MeshMode, MeshState, Modes, MAX_MESHES, MAX_STATES};
+pub use drive::Reference;
+pub use linear::{LinearSystem, NaturalMode};
+pub use model::{
+    Bearing, BodyRef, Drivetrain, Gear, Load, LoadLaw, Mesh, Motor, MotorLaw, Ramp, Rotor, Shaft,
+};
+pub use rhs::Guard;
+pub use statics::{StartKind, StaticError};
+
+use crate::dynamics::GearPair;
+
+impl Drivetrain {
+    /// The MODEL.md-format pair as a drivetrain: gears `pinion` and `gear` on their bearings,
+    /// one mesh `mesh` along the horizontal centre line, a constant-torque motor `motor` on the
+    /// pinion and a constant load `load` (the braking torque T2) on the gear.
+    pub fn from_pair(pair: &GearPair) -> Drivetrain {
+        let gear = |name: &str,
+                    body: &crate::dynamics::GearBody,
+                    pitch: f64,
+                    b: &crate::dynamics::Bearing| Gear {
+            name: name.to_string(),
+            teeth: body.teeth,
+            mass: body.mass,
+            inertia: body.inertia,
+            eccentricity: body.eccentricity,
+            eccentricity_phase: body.eccentricity_phase,
+            base_radius: body.base_radius,
+            pitch_radius: pitch,
+            bearing: Some(Bearing {
+                stiffness_x: b.stiffness_x,
+                stiffness_y: b.stiffness_y,
+                damping_x: b.damping_x,
+                damping_y: b.damping_y,
+            }),
+        };
+        Drivetrain {
+            gravity: pair.gravity,
+            gears: vec![
+                gear(
+                    "pinion",
+                    &pair.pinion,
+                    pair.geometry.pinion.pitch,
+                    &pair.pinion_bearing,
+                ),
+                gear(
+                    "gear",
+                    &pair.gear,
+                    pair.geometry.gear.pitch,
+                    &pair.gear_bearing,
+                ),
+            ],
+            rotors: vec![],
+            shafts: vec![],
+            meshes: vec![Mesh {
+                name: "mesh".into(),
+                driver: 0,
+                driven: 1,
+                centre_line: 0.0,
+                geometry: pair.geometry,
+                stiffness: pair.stiffness.clone(),
+                law: pair.mesh,
+                phase: pair.mesh_phase,
+                phase_offset: 0.0,
+            }],
+            motors: vec![Motor {
+                name: "motor".into(),
+                on: BodyRef::Gear(0),
+                law: MotorLaw::ConstantTorque {
+                    torque: pair.input_torque,
+                },
+                ramp: None,
+                initial_speed: Some(pair.input_speed),
+            }],
+            loads: vec![Load {
+                name: "load".into(),
+                on: BodyRef::Gear(1),
+                law: LoadLaw::Constant {
+                    torque: pair.output_torque,
+                },
+            }],
+            grid_mesh: 0,
+        }
+    }
+}
+
+impl Assembly {
+    /// The assembly of the MODEL.md-format pair, turning at its nominal input speed.
+    pub fn of_pair(pair: &GearPair) -> Assembly {
+        let reference = Reference {
+            speed: pair.input_speed,
+            ramp: None,
+        };
+        Assembly::new(&Drivetrain::from_pair(pair), reference, pair.input_speed)
+            .expect("a validated pair assembles")
+    }
+}
