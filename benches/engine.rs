@@ -1,7 +1,7 @@
 //! The per-step limit (criterion): the right-hand side alone, one Dormand–Prince step, and the
 //! full paper case.
 //!
-//! * `rhs/paper` — `Equations::derivatives` at a state of the paper case (ns per call;
+//! * `rhs/paper` — the assembled drivetrain's `derivatives_into` at a state of the paper case (ns per call;
 //!   independent calls, so this is the throughput of the RHS);
 //! * `rhs/paper_dependent` — the same, each call's input depending on the previous output (as
 //!   the stages of a step do): the latency-bound cost one stage actually pays;
@@ -15,7 +15,6 @@
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn::dynamics::State;
 use geardyn::integrator::{self, Event, Method, Observer, Options, Statistics};
 use geardyn::simulation::Simulation;
 use std::hint::black_box;
@@ -25,23 +24,28 @@ impl<M> Observer<12, M> for NoSamples {
     fn next_sample_time(&self) -> f64 {
         f64::INFINITY
     }
-    fn sample(&mut self, _t: f64, _y: &State, _m: &M) {}
+    fn sample(&mut self, _t: f64, _y: &[f64; 12], _m: &M) {}
     fn event(&mut self, _e: &Event<12>, _b: &M, _a: &M) {}
 }
 
 fn benches(c: &mut Criterion) {
     let case = common::paper_case(&[]);
     let sim = Simulation::new(&case.pair, &case.simulation);
-    let start = sim.default_start();
-    let eq = &sim.equations;
-    let mode = eq.mode_at(0.0, &start.state);
+    let start: [f64; 12] = sim
+        .default_start()
+        .expect("static state")
+        .state
+        .try_into()
+        .expect("the pair has 12 states");
+    let eq = &sim.assembly;
+    let mode = eq.modes_at(0.0, &start);
     let mut dy = [0.0; 12];
 
     c.bench_function("rhs/paper", |b| {
-        let mut y = start.state;
+        let mut y = start;
         b.iter(|| {
             y[8] = black_box(y[8]);
-            eq.derivatives(black_box(1e-5), &y, &mode, &mut dy);
+            eq.derivatives_into(black_box(1e-5), &y, &mode, &mut dy);
             black_box(dy[8])
         })
     });
@@ -49,10 +53,10 @@ fn benches(c: &mut Criterion) {
     // The same call with its input depending on the previous output (as in the stages of a
     // step, which run one after another): latency- rather than throughput-bound.
     c.bench_function("rhs/paper_dependent", |b| {
-        let y0 = start.state;
+        let y0 = start;
         let mut y = y0;
         b.iter(|| {
-            eq.derivatives(black_box(1e-5), &y, &mode, &mut dy);
+            eq.derivatives_into(black_box(1e-5), &y, &mode, &mut dy);
             for i in 0..12 {
                 y[i] = y0[i] + 0.0 * dy[i];
             }
@@ -83,7 +87,7 @@ fn benches(c: &mut Criterion) {
                     eq,
                     &options,
                     0.0,
-                    start.state,
+                    start,
                     mode,
                     span,
                     &mut NoSamples,

@@ -32,7 +32,7 @@ fn settled_dte_equals_static_load_over_stiffness() {
     settings.atol = 1e-16;
     let rec = run(&pair, &settings);
     let expected = pair.input_torque / pair.pinion.base_radius / k;
-    for s in &rec.samples {
+    for s in rec.samples() {
         assert!(
             ((s.mesh.dte - expected) / expected).abs() < 1e-9,
             "δ = {:e}, expected {:e}",
@@ -69,22 +69,22 @@ fn total_energy_is_conserved_without_damping_and_load() {
     sim.run_from(
         Start {
             time: 0.0,
-            state: y,
+            state: y.to_vec(),
             first_step: None,
         },
         &mut rec,
     )
     .unwrap();
-    let eq = &sim.equations;
-    let e0 = eq.total_energy(0.0, &y, &eq.mode_at(0.0, &y));
+    let eq = &sim.assembly;
+    let e0 = eq.total_energy(0.0, &y, &eq.modes_at(0.0, &y));
     assert!(
         rec.events.len() > 10,
         "expected repeated contact changes, got {}",
         rec.events.len()
     );
     let mut worst: f64 = 0.0;
-    for s in &rec.samples {
-        let e = eq.total_energy(s.t, &s.state, &eq.mode_at(s.t, &s.state));
+    for s in rec.samples() {
+        let e = eq.total_energy(s.t, s.state, &eq.modes_at(s.t, s.state));
         worst = worst.max(((e - e0) / e0).abs());
     }
     assert!(worst < 1e-9, "relative energy drift {worst:e}");
@@ -120,8 +120,7 @@ fn bearing_only_response_equals_unbalance_closed_form() {
         let expected = m * rho * w * w / ((k - m * w * w).powi(2) + (c * w).powi(2)).sqrt();
         for axis in [0, 1] {
             let amp = rec
-                .samples
-                .iter()
+                .samples()
                 .map(|s| s.state[axis].abs())
                 .fold(0.0, f64::max);
             let rel = (amp - expected).abs() / expected;
@@ -148,29 +147,23 @@ fn smooth_case() -> (geardyn::dynamics::GearPair, SimulationSettings) {
 fn end_state(sim: &Simulation, method: Method, t_end: f64) -> [f64; 12] {
     struct Nothing;
     impl geardyn::simulation::SampleSink for Nothing {
-        fn sample(
-            &mut self,
-            _: usize,
-            _: f64,
-            _: &[f64; 12],
-            _: &geardyn::dynamics::MeshState,
-            _: Contact,
-        ) {
-        }
+        fn sample(&mut self, _: usize, _: &geardyn::simulation::SampleRef<'_>) {}
     }
     let mut s = sim.settings.clone();
     s.transient = t_end;
-    let sim = Simulation::new(&sim.pair, &s);
+    let sim = Simulation::of(sim.assembly.clone(), &s, sim.start);
     let options = Options {
         method,
         max_steps: u64::MAX,
         first_step: None,
         max_step: f64::INFINITY,
     };
-    sim.run_with_options(sim.default_start(), &options, &mut Nothing)
+    let y = sim
+        .run_with_options(sim.default_start().unwrap(), &options, &mut Nothing)
         .unwrap()
         .end
-        .state
+        .state;
+    y.try_into().unwrap()
 }
 
 fn observed_order(method: fn(f64) -> Method, steps: &[usize]) -> Vec<f64> {
@@ -185,12 +178,14 @@ fn observed_order(method: fn(f64) -> Method, steps: &[usize]) -> Vec<f64> {
         },
         t_end,
     );
-    let eq = &sim.equations;
+    let eq = &sim.assembly;
+    let dte = |y: &[f64; 12]| {
+        eq.mesh_state(0, t_end, y, &eq.modes_at(t_end, y).meshes()[0])
+            .dte
+    };
     let errors: Vec<f64> = steps
         .iter()
-        .map(|&n| {
-            (eq.dte(&end_state(&sim, method(t_end / n as f64), t_end)) - eq.dte(&reference)).abs()
-        })
+        .map(|&n| (dte(&end_state(&sim, method(t_end / n as f64), t_end)) - dte(&reference)).abs())
         .collect();
     errors
         .windows(2)
@@ -305,11 +300,12 @@ fn undamped_dte_rings_at_the_natural_frequencies() {
     settings.rtol = 1e-10;
     settings.atol = 1e-16;
     let rec = run(&pair, &settings);
-    let dt = rec.samples[1].t - rec.samples[0].t;
+    let dt = rec.sample(1).t - rec.sample(0).t;
     let dte = rec.dte();
-    let modes: Vec<_> = geardyn::dynamics::natural_modes(&pair)
+    let modes: Vec<_> = geardyn::drivetrain::Assembly::of_pair(&pair)
+        .natural_modes()
         .into_iter()
-        .filter(|m| !m.rigid_body && m.dte_participation.abs() > 1e-6)
+        .filter(|m| !m.rigid_body && m.dte_participation[0].abs() > 1e-6)
         .collect();
     assert_eq!(
         modes.len(),

@@ -40,15 +40,12 @@ fn geardyn_dte(sets: &[&str]) -> Recorder {
 }
 
 fn max_error(rec: &Recorder, reference: &[(usize, f64, f64)]) -> f64 {
-    assert_eq!(rec.samples.len(), 9200);
+    assert_eq!(rec.len(), 9200);
     reference
         .iter()
         .map(|&(k, t, d)| {
-            assert!(
-                (rec.samples[k].t - t).abs() < 1e-15,
-                "grid time {k} differs"
-            );
-            (rec.samples[k].mesh.dte - d).abs()
+            assert!((rec.sample(k).t - t).abs() < 1e-15, "grid time {k} differs");
+            (rec.sample(k).mesh.dte - d).abs()
         })
         .fold(0.0, f64::max)
 }

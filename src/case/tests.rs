@@ -1,5 +1,6 @@
 use super::*;
-use crate::dynamics::{Equations, InitialState, Method};
+use crate::drivetrain::Assembly;
+use crate::dynamics::{InitialState, Method};
 use crate::mesh::{MeshPhase, StiffnessModel};
 use std::f64::consts::PI;
 
@@ -724,7 +725,7 @@ fn fourier_mean_only_run_is_the_constant_stiffness_run_exactly() {
     fourier.set("mesh.fourier_mean=2.2e8").unwrap();
     let (_, a) = short_run(&constant);
     let (_, b) = short_run(&fourier);
-    assert!(a.samples.len() > 100);
+    assert!(a.len() > 100);
     assert_eq!(a.dte(), b.dte());
     // An explicit all-zero harmonic list is the same series.
     fourier.set("mesh.fourier_amplitudes=[0.0, 0.0]").unwrap();
@@ -769,12 +770,13 @@ fn angle_driven_mesh_switches_where_the_pinion_angle_crosses_the_switch_position
     let mut angle = CaseFile::paper();
     angle.set("mesh.phase=angle").unwrap();
     let (sim, rec) = short_run(&angle);
-    let model = &sim.pair.stiffness;
-    let timed = Equations::new(&Case::paper().pair);
+    let model = &sim.assembly.drivetrain.meshes[0].stiffness;
+    let timed = Assembly::of_pair(&Case::paper().pair);
+    let eps = sim.assembly.drivetrain.meshes[0].geometry.contact_ratio;
     let (mut differ, mut checked) = (0, 0);
-    for s in &rec.samples {
-        let u = sim.equations.mesh_position(s.t, &s.state);
-        let near_switch = [0.0, sim.pair.geometry.contact_ratio - 1.0, 1.0]
+    for s in rec.samples() {
+        let u = sim.assembly.mesh_position_at(0, s.t, s.state);
+        let near_switch = [0.0, eps - 1.0, 1.0]
             .iter()
             .any(|&w| (u.fract() - w).abs() < 1e-9);
         if near_switch {
@@ -782,7 +784,7 @@ fn angle_driven_mesh_switches_where_the_pinion_angle_crosses_the_switch_position
         }
         checked += 1;
         assert_eq!(s.mesh.stiffness, model.stiffness(u), "t = {}, u = {u}", s.t);
-        if model.stiffness(timed.mesh_position(s.t, &s.state)) != s.mesh.stiffness {
+        if model.stiffness(timed.mesh_position_at(0, s.t, s.state)) != s.mesh.stiffness {
             differ += 1;
         }
     }

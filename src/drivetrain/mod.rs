@@ -15,6 +15,7 @@ pub mod energy;
 pub mod kinematics;
 pub mod linear;
 pub mod model;
+mod outputs;
 pub mod rhs;
 pub mod statics;
 

@@ -555,6 +555,10 @@ impl<const N: usize> HybridSystem<N> for Assembly {
         for i in 2 * n..self.n_states {
             tol[i] = atol / r_min;
         }
+        // Padding beyond n_states stays zero with zero error; any positive weight keeps 0/0 out.
+        for t in tol.iter_mut().skip(self.n_states) {
+            *t = 1.0;
+        }
         tol
     }
 

@@ -161,3 +161,68 @@ impl RunSummary {
         self
     }
 }
+
+/// Statistics of one mesh over the kept window.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshStats {
+    /// DTE δ [m].
+    pub dte: SignalStats,
+    /// Mesh force F_m [N].
+    pub mesh_force: SignalStats,
+    /// Nominal mesh frequency f_m = z_driver·Ω_driver/2π [Hz].
+    pub mesh_frequency_hz: f64,
+}
+
+/// Statistics of one body over the kept window.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyStats {
+    /// Total speed ψ̇ [rad/s].
+    pub speed: SignalStats,
+}
+
+/// Per-element statistics of a drivetrain run (docs/drivetrain.md §3): `meshes.<mesh>`,
+/// `bodies.<body>`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ElementStats {
+    /// Each mesh by name.
+    pub meshes: std::collections::BTreeMap<String, MeshStats>,
+    /// Each body by name.
+    pub bodies: std::collections::BTreeMap<String, BodyStats>,
+}
+
+impl ElementStats {
+    /// The statistics of every mesh and body of `sim` in the recorded run `rec`.
+    pub fn of(sim: &Simulation, rec: &Recorder) -> Result<Self, AnalysisError> {
+        let a = &sim.assembly;
+        let dt = &a.drivetrain;
+        let mut meshes = std::collections::BTreeMap::new();
+        for (k, m) in dt.meshes.iter().enumerate() {
+            let dte: Vec<f64> = rec.samples().map(|s| s.meshes[k].dte).collect();
+            let force: Vec<f64> = rec.samples().map(|s| s.meshes[k].force).collect();
+            let driver = &dt.gears[m.driver];
+            let omega = a.kinematics.gear_ratio[m.driver] * a.reference.speed;
+            meshes.insert(
+                m.name.clone(),
+                MeshStats {
+                    dte: SignalStats::of(&dte)?,
+                    mesh_force: SignalStats::of(&force)?,
+                    mesh_frequency_hz: driver.teeth as f64 * omega / std::f64::consts::TAU,
+                },
+            );
+        }
+        let mut bodies = std::collections::BTreeMap::new();
+        for (i, body) in dt.bodies().enumerate() {
+            let speed: Vec<f64> = rec
+                .samples()
+                .map(|s| a.body_speed(i, s.t, s.state))
+                .collect();
+            bodies.insert(
+                dt.body_label(body).to_string(),
+                BodyStats {
+                    speed: SignalStats::of(&speed)?,
+                },
+            );
+        }
+        Ok(Self { meshes, bodies })
+    }
+}

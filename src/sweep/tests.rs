@@ -5,7 +5,6 @@ use super::steady::{PeriodTest, Section, SteadySink};
 use super::*;
 use crate::analysis::{contact_statistics, ImpactRegime};
 use crate::case::CaseFile;
-use crate::dynamics::modes::linear_matrices;
 use crate::simulation::{Recorder, SampleSink};
 use nalgebra::{Complex, Matrix6, Vector6};
 
@@ -98,6 +97,29 @@ fn up_and_down_sweeps_through_the_primary_mesh_resonance_show_jump_hysteresis() 
             assert_eq!(regimes[k], want, "{} rpm {}", x[k], dirs[k]);
         }
     }
+}
+
+/// Mass and stiffness matrices of the linearised pair and the mesh gradient g, assembled by hand
+/// here (independently of the drivetrain assembly): M = diag(m1, m1, I1, m2, m2, I2),
+/// K = K_bearings + k̄·g·gᵀ, g = ∂δ/∂q = (sin α, cos α, R1, −sin α, −cos α, −R2).
+fn linear_matrices(pair: &crate::dynamics::GearPair) -> (Matrix6<f64>, Matrix6<f64>, Vector6<f64>) {
+    let (s, c) = pair.line_of_action_angle().sin_cos();
+    let (r1, r2) = (pair.pinion.base_radius, pair.gear.base_radius);
+    let mass = Matrix6::from_diagonal(&Vector6::new(
+        pair.pinion.mass,
+        pair.pinion.mass,
+        pair.pinion.inertia,
+        pair.gear.mass,
+        pair.gear.mass,
+        pair.gear.inertia,
+    ));
+    let g = Vector6::new(s, c, r1, -s, -c, -r2);
+    let mut stiffness = g * g.transpose() * pair.stiffness.mean();
+    stiffness[(0, 0)] += pair.pinion_bearing.stiffness_x;
+    stiffness[(1, 1)] += pair.pinion_bearing.stiffness_y;
+    stiffness[(3, 3)] += pair.gear_bearing.stiffness_x;
+    stiffness[(4, 4)] += pair.gear_bearing.stiffness_y;
+    (mass, stiffness, g)
 }
 
 /// DTE amplitude of the linear pair forced by the pinion's eccentricity ρ1 at speed ω:
@@ -354,15 +376,15 @@ fn regime_end_to_end(sets: &[&str]) -> ImpactRegime {
     let mut rec = Recorder::default();
     sim.run(&mut rec).unwrap();
     let mut sink = SteadySink::new(&sim, 0.0, PeriodTest::default());
-    for (k, s) in rec.samples.iter().enumerate() {
-        sink.sample(k, s.t, &s.state, &s.mesh, s.contact);
+    for (k, s) in rec.samples().enumerate() {
+        sink.sample(k, &s);
     }
     for e in &rec.events {
-        sink.contact_event(e.t, e.dte, e.before, e.after);
+        sink.contact_event(e.mesh, e.t, e.dte, e.before, e.after);
     }
     let s = sink.finish().unwrap();
     let grid = sim.grid(0.0);
-    let codes: Vec<i8> = rec.samples.iter().map(|s| s.contact.code()).collect();
+    let codes: Vec<i8> = rec.samples().map(|s| s.contact.code()).collect();
     let located = |to: crate::mesh::Contact| {
         rec.events
             .iter()
