@@ -6,6 +6,10 @@
 //! other (the separation between them fell between two samples; counted as an impact on the flank
 //! entered). Samples can miss separations shorter than the sample interval; the integrator locates
 //! every crossing of |δ| = b0, and [`ContactStatistics::with_located_impacts`] takes its counts.
+//!
+//! Regimes ([`ImpactRegime`]): `no_contact` when no flank is touched during the whole record
+//! (every sample separated, no located impact); otherwise `no_impact` when the teeth never
+//! separate, `double_sided` when both flanks are touched, `single_sided` when one is.
 
 use super::{check_positive, AnalysisError};
 use serde::Serialize;
@@ -16,20 +20,32 @@ use serde::Serialize;
 pub enum ImpactRegime {
     /// The teeth never separate: contact stays on one flank throughout.
     NoImpact,
-    /// The teeth separate and re-strike one flank only (the drive flank under a driving load);
-    /// also a record that is separated throughout (free flight, no flank touched).
+    /// The teeth separate and re-strike one flank only (the drive flank under a driving load).
     SingleSided,
     /// Both flanks are struck: the teeth rattle across the whole clearance.
     DoubleSided,
+    /// The teeth are separated during the whole record and never touch either flank (free
+    /// flight inside the clearance, e.g. an unloaded pair started at rest).
+    NoContact,
 }
 
 impl ImpactRegime {
-    /// The name used in CSV files and messages: `no_impact`, `single_sided`, `double_sided`.
+    /// Every regime, in the order of the regime maps.
+    pub const ALL: [ImpactRegime; 4] = [
+        ImpactRegime::NoImpact,
+        ImpactRegime::SingleSided,
+        ImpactRegime::DoubleSided,
+        ImpactRegime::NoContact,
+    ];
+
+    /// The name used in CSV files and messages: `no_impact`, `single_sided`, `double_sided`,
+    /// `no_contact`.
     pub fn name(self) -> &'static str {
         match self {
             ImpactRegime::NoImpact => "no_impact",
             ImpactRegime::SingleSided => "single_sided",
             ImpactRegime::DoubleSided => "double_sided",
+            ImpactRegime::NoContact => "no_contact",
         }
     }
 }
@@ -164,7 +180,9 @@ impl ContactStatistics {
         self.impacts = self.drive_impacts + self.back_impacts;
         self.impacts_per_mesh_period = self.impacts as f64 * self.mesh_period / self.duration;
         let separated = separated_in_samples || self.impacts > 0;
-        self.regime = if !separated {
+        self.regime = if !self.drive_touched && !self.back_touched {
+            ImpactRegime::NoContact
+        } else if !separated {
             ImpactRegime::NoImpact
         } else if self.drive_touched && self.back_touched {
             ImpactRegime::DoubleSided
@@ -192,11 +210,7 @@ impl ContactStatistics {
 mod tests {
     #[test]
     fn regime_names_match_their_serialised_form() {
-        for r in [
-            ImpactRegime::NoImpact,
-            ImpactRegime::SingleSided,
-            ImpactRegime::DoubleSided,
-        ] {
+        for r in ImpactRegime::ALL {
             assert_eq!(serde_json::to_value(r).unwrap(), r.name());
         }
     }
@@ -283,8 +297,18 @@ mod tests {
             ImpactRegime::NoImpact
         );
         let free = contact_statistics(&[0; 10], DT, TM).unwrap();
-        assert_eq!(free.regime, ImpactRegime::SingleSided);
+        assert_eq!(free.regime, ImpactRegime::NoContact);
         assert_eq!((free.separated_fraction, free.impacts), (1.0, 0));
+        // A located impact means a flank was touched: no longer free flight.
+        assert_eq!(
+            free.with_located_impacts(1, 0).regime,
+            ImpactRegime::SingleSided
+        );
+        // Separated at the start, then in contact for good: one impact, single-sided.
+        let mut codes = vec![0; 10];
+        codes.extend([1; 10]);
+        let s = contact_statistics(&codes, DT, TM).unwrap();
+        assert_eq!((s.regime, s.impacts), (ImpactRegime::SingleSided, 1));
     }
 
     #[test]

@@ -249,7 +249,7 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
         let p2p = pts.numbers("dte_p2p");
         let regime = pts.texts("regime");
         let status = pts.texts("status");
-        let cats = ["no_impact", "single_sided", "double_sided"];
+        let cats = crate::analysis::ImpactRegime::ALL.map(|r| r.name());
         // Plot axes must increase.
         let mut sx = x1.clone();
         sx.sort_by(f64::total_cmp);

@@ -414,3 +414,26 @@ fn impact_regime_of_simulated_runs_no_impact_single_and_double_sided() {
         ImpactRegime::DoubleSided
     );
 }
+
+#[test]
+fn an_unloaded_pair_started_at_rest_never_touches_a_flank_no_contact() {
+    // Gravity alone moves the centres by ~20 nm: the teeth float inside the 50 µm clearance for
+    // the whole window, with neither flank touched.
+    let sets = [
+        "simulation.initial_state=rest",
+        "load.input_torque=0",
+        "simulation.duration=0.004",
+        "simulation.transient=0.01",
+    ];
+    assert_eq!(regime_end_to_end(&sets), ImpactRegime::NoContact);
+    let c = case(&sets).resolve().unwrap();
+    let sim = Simulation::new(&c.pair, &c.simulation);
+    let mut rec = Recorder::default();
+    sim.run(&mut rec).unwrap();
+    let codes: Vec<i8> = rec.samples.iter().map(|s| s.contact.code()).collect();
+    assert!(codes.iter().all(|&c| c == 0));
+    let s = contact_statistics(&codes, sim.grid(0.0).interval, c.pair.mesh_period()).unwrap();
+    let j = serde_json::to_value(s).unwrap();
+    assert_eq!(j["regime"], "no_contact");
+    assert_eq!(j["separated_fraction"], 1.0);
+}
