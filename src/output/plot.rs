@@ -13,8 +13,16 @@
 //! Data handling:
 //! - non-finite points (and, on a log axis, points with y ≤ 0) are skipped; a line is broken
 //!   at them rather than joined across. Only a figure with no drawable point at all is an error.
-//! - automatic ranges cover the finite data with a small margin; a log axis is widened to
-//!   whole decades.
+//! - automatic ranges cover the finite data with a small margin; a log y axis is widened to
+//!   whole decades. A linear range spans at least 1e-6 × its largest |value| (and at least
+//!   [`Figure::min_y_span`]), so that numerical noise on a constant is drawn as a flat line with
+//!   distinct tick labels, not stretched into a jump.
+//! - log axes (`with_log_x`, `with_log_y`, [`Heatmap::with_log_axes`]) label decades `10ⁿ`
+//!   (with `2×10ⁿ`, `5×10ⁿ` on short ranges), or plain numbers when every tick lies in
+//!   0.01 … 99 999: one format per axis.
+//! - legends go inside, in the corner that hides the least data, or outside to the right
+//!   ([`Legend::Right`]).
+//! - raster text places combining marks (δ̇, k̄) over their letter, as the SVG's renderer does.
 //! - tick labels stay short: when an axis spans values like 1e-5 the ticks are scaled by an
 //!   engineering power of ten, which is appended to the axis title (`DTE [m] (×10⁻⁶)`).
 //! - large series are thinned in pixel space before drawing, without visible change: [`Style::Dots`]
@@ -25,7 +33,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -33,8 +41,8 @@ use plotters::style::{register_font, FontStyle};
 use plotters_backend::{BackendColor, BackendCoord, DrawingErrorKind};
 use thiserror::Error;
 
-/// A tick-label formatter.
-type TickLabeller<'a> = &'a dyn Fn(&f64) -> String;
+mod axis;
+use axis::{floor_span, pad_linear, pad_log, pad_log_margin, AxisMap, TickFormat, Ticked};
 
 /// Font family name under which the bundled DejaVu Sans is registered and used everywhere.
 pub const FONT_FAMILY: &str = "DejaVu Sans";
@@ -187,6 +195,9 @@ pub enum Legend {
     LowerRight,
     /// Inside the plot, bottom left.
     LowerLeft,
+    /// Outside the plot, to the right of it (the plot is narrowed to make room): hides no
+    /// data.
+    Right,
     /// No legend.
     Hidden,
 }
@@ -266,6 +277,16 @@ pub struct Figure {
     pub y_range: Option<(f64, f64)>,
     /// Logarithmic y axis (spectra). Points with y ≤ 0 are skipped.
     pub log_y: bool,
+    /// Logarithmic x axis (sweeps with `--log`). Points with x ≤ 0 are skipped; no bars.
+    pub log_x: bool,
+    /// Ticks of a linear x axis at every multiple of this step (e.g. 60° for phases) instead
+    /// of the automatic ones.
+    pub x_tick_step: Option<f64>,
+    /// Smallest span of an automatic linear y range [y units]; on top of it the span is at
+    /// least 1e-6 × the largest |y|, so that noise on a constant is drawn flat.
+    pub min_y_span: f64,
+    /// Fraction of the data span added above and below an automatic linear y range.
+    pub y_margin: f64,
     /// Legend placement.
     pub legend: Legend,
     /// Image size [px] when saved alone (ignored inside [`Panels`]).
@@ -287,6 +308,10 @@ impl Figure {
             x_range: None,
             y_range: None,
             log_y: false,
+            log_x: false,
+            x_tick_step: None,
+            min_y_span: 0.0,
+            y_margin: 0.05,
             legend: Legend::default(),
             size: (960, 600),
         }
@@ -309,6 +334,26 @@ impl Figure {
     /// Sets a logarithmic y axis.
     pub fn with_log_y(mut self, log_y: bool) -> Self {
         self.log_y = log_y;
+        self
+    }
+    /// Sets a logarithmic x axis.
+    pub fn with_log_x(mut self, log_x: bool) -> Self {
+        self.log_x = log_x;
+        self
+    }
+    /// Puts the x ticks at every multiple of `step` (linear x axis).
+    pub fn with_x_tick_step(mut self, step: f64) -> Self {
+        self.x_tick_step = Some(step);
+        self
+    }
+    /// Sets the smallest span of an automatic linear y range [y units].
+    pub fn with_min_y_span(mut self, span: f64) -> Self {
+        self.min_y_span = span;
+        self
+    }
+    /// Sets the fraction of the data span added above and below an automatic linear y range.
+    pub fn with_y_margin(mut self, margin: f64) -> Self {
+        self.y_margin = margin;
         self
     }
     /// Sets the legend placement.
@@ -411,6 +456,10 @@ pub struct Heatmap {
     pub colorbar_label: String,
     /// Fixed colour range for continuous maps; `None` spans the finite values.
     pub value_range: Option<(f64, f64)>,
+    /// Logarithmic x axis (cell centres > 0; cell edges at geometric midpoints).
+    pub log_x: bool,
+    /// Logarithmic y axis.
+    pub log_y: bool,
     /// Image size [px].
     pub size: (u32, u32),
 }
@@ -435,6 +484,8 @@ impl Heatmap {
             categories: None,
             colorbar_label: String::new(),
             value_range: None,
+            log_x: false,
+            log_y: false,
             size: (960, 700),
         }
     }
@@ -446,6 +497,12 @@ impl Heatmap {
     /// Sets the colour-bar title.
     pub fn with_colorbar_label(mut self, label: impl Into<String>) -> Self {
         self.colorbar_label = label.into();
+        self
+    }
+    /// Sets logarithmic x and y axes.
+    pub fn with_log_axes(mut self, log_x: bool, log_y: bool) -> Self {
+        self.log_x = log_x;
+        self.log_y = log_y;
         self
     }
     /// Fixes the colour range.
@@ -575,9 +632,14 @@ fn layout_glyphs(
     let font = dejavu_ref(style).as_scaled(size as f32);
     let mut caret = 0f32;
     let mut prev = None;
-    let mut glyphs = Vec::with_capacity(text.len());
+    let mut glyphs: Vec<ab_glyph::Glyph> = Vec::with_capacity(text.len());
     for c in text.chars() {
         let id = font.glyph_id(c);
+        if let (true, Some(base)) = (is_combining(c), glyphs.last()) {
+            let mark = place_mark(style, base, id);
+            glyphs.push(mark);
+            continue;
+        }
         if let Some(p) = prev {
             caret += font.kern(p, id);
         }
@@ -586,6 +648,37 @@ fn layout_glyphs(
         prev = Some(id);
     }
     (glyphs, caret)
+}
+
+/// A combining diacritical mark (U+0300–U+036F), drawn over the previous glyph.
+fn is_combining(c: char) -> bool {
+    ('\u{0300}'..='\u{036F}').contains(&c)
+}
+
+/// The combining mark `mark` placed over `base`: centred on its ink and lifted clear of it.
+/// (A text shaper would use the font's mark anchors; without one the mark of "δ̇" lands on
+/// the ascender of δ and vanishes into it.)
+fn place_mark(
+    style: plotters_backend::FontStyle,
+    base: &ab_glyph::Glyph,
+    mark: ab_glyph::GlyphId,
+) -> ab_glyph::Glyph {
+    use ab_glyph::Font;
+    let font = dejavu_ref(style);
+    let mut g = mark.with_scale_and_position(base.scale, base.position);
+    let (Some(b), Some(m)) = (
+        font.outline_glyph(base.clone()),
+        font.outline_glyph(g.clone()),
+    ) else {
+        return g;
+    };
+    let (b, m) = (b.px_bounds(), m.px_bounds());
+    g.position.x += 0.5 * (b.min.x + b.max.x) - 0.5 * (m.min.x + m.max.x);
+    let lift = m.max.y - (b.min.y - 0.08 * base.scale.y);
+    if lift > 0.0 {
+        g.position.y -= lift;
+    }
+    g
 }
 
 impl<B: DrawingBackend> DrawingBackend for RasterFix<B> {
@@ -741,9 +834,9 @@ impl<B: DrawingBackend> DrawingBackend for RasterFix<B> {
 // Ranges and ticks
 // ---------------------------------------------------------------------------------------------
 
-/// Drawable points of a series: finite, and y > 0 on a log axis.
-fn drawable(x: f64, y: f64, log_y: bool) -> bool {
-    x.is_finite() && y.is_finite() && (!log_y || y > 0.0)
+/// Drawable points of a series: finite, and > 0 on a log axis.
+fn drawable(x: f64, y: f64, log_x: bool, log_y: bool) -> bool {
+    x.is_finite() && y.is_finite() && (!log_x || x > 0.0) && (!log_y || y > 0.0)
 }
 
 fn check_range(
@@ -766,131 +859,6 @@ fn check_range(
     }
 }
 
-/// Widens a degenerate interval and adds `margin` (fraction of the span) on both sides.
-fn pad_linear(lo: f64, hi: f64, margin: f64) -> (f64, f64) {
-    if hi > lo {
-        let d = (hi - lo) * margin;
-        (lo - d, hi + d)
-    } else {
-        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
-        (lo - d, hi + d)
-    }
-}
-
-/// Log range widened to whole decades (so that there is always a labelled tick).
-fn pad_log(lo: f64, hi: f64) -> (f64, f64) {
-    let a = lo.log10().floor();
-    let mut b = hi.log10().ceil();
-    if b <= a {
-        b = a + 1.0;
-    }
-    (10f64.powf(a), 10f64.powf(b))
-}
-
-/// Formatting of one linear axis: ticks shown as `v / 10^exp` with `decimals` decimals.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct TickFormat {
-    exp: i32,
-    decimals: usize,
-    step: f64,
-}
-
-impl TickFormat {
-    /// Chooses the format from the tick values plotters will draw for `lo..hi` with at most
-    /// `n` labels: an engineering exponent when the magnitudes are ≥ 1e5 or < 1e-2, and the
-    /// fewest decimals that keep all ticks distinct and exact.
-    fn for_axis(lo: f64, hi: f64, n: usize) -> Self {
-        let ticks = RangedCoordf64::from(lo..hi).key_points(n);
-        let step = ticks
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min)
-            .min(hi - lo);
-        let mag = lo.abs().max(hi.abs());
-        let e = if mag > 0.0 {
-            mag.log10().floor() as i32
-        } else {
-            0
-        };
-        let exp = if !(-2..5).contains(&e) {
-            e.div_euclid(3) * 3
-        } else {
-            0
-        };
-        let scale = 10f64.powi(exp);
-        let mut decimals = 0;
-        while decimals < 8 {
-            let tol = 1e-6 * step / scale;
-            let exact = ticks.iter().all(|&t| {
-                let s = t / scale;
-                let p = 10f64.powi(decimals as i32);
-                ((s * p).round() / p - s).abs() <= tol
-            });
-            if exact {
-                break;
-            }
-            decimals += 1;
-        }
-        TickFormat {
-            exp,
-            decimals,
-            step,
-        }
-    }
-
-    fn format(&self, v: f64) -> String {
-        if v.abs() < 1e-9 * self.step {
-            return "0".to_string();
-        }
-        format!("{:.*}", self.decimals, v / 10f64.powi(self.exp))
-    }
-
-    /// Axis title with the scale factor appended when there is one.
-    fn title(&self, label: &str) -> String {
-        if self.exp == 0 {
-            label.to_string()
-        } else {
-            format!("{label}  (×10{})", superscript(self.exp))
-        }
-    }
-}
-
-fn superscript(n: i32) -> String {
-    n.to_string()
-        .chars()
-        .map(|c| match c {
-            '-' => '⁻',
-            '0' => '⁰',
-            '1' => '¹',
-            '2' => '²',
-            '3' => '³',
-            '4' => '⁴',
-            '5' => '⁵',
-            '6' => '⁶',
-            '7' => '⁷',
-            '8' => '⁸',
-            _ => '⁹',
-        })
-        .collect()
-}
-
-/// Log-axis tick label: powers of ten as `10ⁿ` (plain numbers for 0.01 … 1000), others with
-/// two significant digits.
-fn format_log_tick(v: f64) -> String {
-    let l = v.log10();
-    if (l - l.round()).abs() < 1e-9 {
-        let e = l.round() as i32;
-        if (-2..=3).contains(&e) {
-            format!("{}", 10f64.powi(e))
-        } else {
-            format!("10{}", superscript(e))
-        }
-    } else {
-        let s = format!("{v:.1e}");
-        s.replace(".0e", "e")
-    }
-}
-
 fn text_width<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &str, px: f64) -> u32 {
     area.estimate_text_size(s, &font(px))
         .map(|(w, _)| w)
@@ -901,7 +869,7 @@ fn text_width<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &str, px: f6
 // Figure rendering
 // ---------------------------------------------------------------------------------------------
 
-/// Validated ranges of a figure.
+/// Validated ranges of a figure (data units).
 struct Extent {
     x: (f64, f64),
     y: (f64, f64),
@@ -909,11 +877,62 @@ struct Extent {
     bar_width: f64,
 }
 
+/// A chart on two [`Ticked`] axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, Ticked>>;
+
+fn coord(a: &AxisMap) -> Ticked {
+    a.coord()
+}
+
+/// Draws the grid, ticks and axis titles of `chart`.
+fn draw_mesh<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    (xa, ya): (&AxisMap, &AxisMap),
+    (x_label, y_label): (&str, &str),
+    grid: bool,
+) -> Result<(), PlotError> {
+    let xf = |v: &f64| xa.label(*v);
+    let yf = |v: &f64| ya.label(*v);
+    let (x_title, y_title) = (xa.title(x_label), ya.title(y_label));
+    let mut mesh = chart.configure_mesh();
+    mesh.x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .x_desc(x_title)
+        .y_desc(y_title)
+        .label_style(font(TICK_PX))
+        .axis_desc_style(font(DESC_PX))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04))
+        .axis_style(BLACK.mix(0.8));
+    if !grid {
+        mesh.disable_mesh();
+    }
+    mesh.draw().map_err(render_err)
+}
+
+/// Size of the label area left of a chart for the ticks of `ya` [px].
+fn y_label_area<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, ya: &AxisMap) -> u32 {
+    let tick_w = ya
+        .ticks
+        .iter()
+        .map(|t| text_width(area, &t.1, TICK_PX))
+        .max()
+        .unwrap_or(20);
+    tick_w + DESC_PX as u32 + 22
+}
+
+const X_LABEL_AREA: u32 = TICK_PX as u32 + DESC_PX as u32 + 24;
+const LEGEND_ROW: i32 = LEGEND_PX as i32 + 8;
+
+/// A legend entry: label, style and colour of a labelled series with something to draw.
+type Entry = (String, Style, RGBColor);
+
 impl Figure {
-    fn extent(&self) -> Result<Extent, PlotError> {
-        let empty = || PlotError::EmptyData {
-            title: self.title.clone(),
-        };
+    fn drawable(&self, x: f64, y: f64) -> bool {
+        drawable(x, y, self.log_x, self.log_y)
+    }
+
+    fn check_series(&self) -> Result<(), PlotError> {
         for s in &self.series {
             if s.x.len() != s.y.len() {
                 return Err(PlotError::LengthMismatch {
@@ -924,6 +943,17 @@ impl Figure {
                 });
             }
         }
+        if self.log_x && self.series.iter().any(|s| s.style == Style::Bars) {
+            return Err(PlotError::Render(format!(
+                "figure '{}': bars need a linear x axis",
+                self.title
+            )));
+        }
+        Ok(())
+    }
+
+    fn extent(&self) -> Result<Extent, PlotError> {
+        self.check_series()?;
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -934,7 +964,7 @@ impl Figure {
         let mut bar_x: Vec<f64> = Vec::new();
         for s in &self.series {
             for (&x, &y) in s.x.iter().zip(&s.y) {
-                if drawable(x, y, self.log_y) {
+                if self.drawable(x, y) {
                     n += 1;
                     x0 = x0.min(x);
                     x1 = x1.max(x);
@@ -947,15 +977,17 @@ impl Figure {
             }
         }
         if n == 0 {
-            return Err(empty());
+            return Err(PlotError::EmptyData {
+                title: self.title.clone(),
+            });
         }
-        let n_bar_series = self
-            .series
-            .iter()
-            .filter(|s| s.style == Style::Bars)
-            .count();
         let mut bar_width = 0.0;
         if !bar_x.is_empty() {
+            let n_bar_series = self
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Bars)
+                .count();
             bar_x.sort_by(f64::total_cmp);
             bar_x.dedup();
             let dx = bar_x
@@ -979,141 +1011,166 @@ impl Figure {
             }
         }
         let all_lines = self.series.iter().all(|s| s.style == Style::Line);
+        let x_margin = if all_lines && x1 > x0 { 0.0 } else { 0.03 };
         let x = match self.x_range {
-            Some(r) => check_range(&self.title, "x", r, false)?,
+            Some(r) => check_range(&self.title, "x", r, self.log_x)?,
             None if !bar_x.is_empty() => pad_linear(x0, x1, 0.0),
-            None => pad_linear(x0, x1, if all_lines && x1 > x0 { 0.0 } else { 0.03 }),
+            None if self.log_x => pad_log_margin(x0, x1, x_margin),
+            None => {
+                let (a, b) = floor_span(x0, x1, 1e-6 * x0.abs().max(x1.abs()));
+                pad_linear(a, b, x_margin)
+            }
         };
         let y = match self.y_range {
             Some(r) => check_range(&self.title, "y", r, self.log_y)?,
             None if self.log_y => pad_log(y0, y1),
-            None => pad_linear(y0, y1, 0.05),
+            None => {
+                let floor = self.min_y_span.max(1e-6 * y0.abs().max(y1.abs()));
+                let (a, b) = floor_span(y0, y1, floor);
+                pad_linear(a, b, self.y_margin)
+            }
         };
         Ok(Extent { x, y, bar_width })
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
-        let ext = self.extent()?;
-        let (w, h) = area.dim_in_pixel();
+    /// The x and y axes of a plot `w` × `h` px.
+    fn axes(&self, ext: &Extent, (w, h): (u32, u32)) -> (AxisMap, AxisMap) {
         let n_x = ((w as usize).saturating_sub(120) / 110).clamp(3, 10);
         let n_y = ((h as usize).saturating_sub(100) / 60).clamp(3, 8);
-        let xf = TickFormat::for_axis(ext.x.0, ext.x.1, n_x);
-        let x_title = xf.title(&self.x_label);
-        if self.log_y {
-            let decades = (ext.y.1 / ext.y.0).log10().round().max(1.0) as usize;
-            let n_y = n_y.max(decades + 1);
-            let yr = (ext.y.0..ext.y.1).log_scale();
-            let y_coord: LogCoord<f64> = yr.into();
-            let labels: Vec<String> = y_coord
-                .key_points(n_y)
-                .into_iter()
-                .map(format_log_tick)
-                .collect();
-            self.draw_on(
-                area,
-                &ext,
-                (ext.y.0..ext.y.1).log_scale(),
-                (n_x, n_y),
-                (&|v: &f64| xf.format(*v), &|v: &f64| format_log_tick(*v)),
-                (&x_title, &self.y_label),
-                &labels,
-                ext.y.0,
-            )
+        let xa = if self.log_x {
+            AxisMap::log(ext.x.0, ext.x.1, n_x)
         } else {
-            let yf = TickFormat::for_axis(ext.y.0, ext.y.1, n_y);
-            let labels: Vec<String> = RangedCoordf64::from(ext.y.0..ext.y.1)
-                .key_points(n_y)
-                .into_iter()
-                .map(|v| yf.format(v))
-                .collect();
-            let y_title = yf.title(&self.y_label);
-            let base = 0f64.clamp(ext.y.0, ext.y.1);
-            self.draw_on(
-                area,
-                &ext,
-                ext.y.0..ext.y.1,
-                (n_x, n_y),
-                (&|v: &f64| xf.format(*v), &|v: &f64| yf.format(*v)),
-                (&x_title, &y_title),
-                &labels,
-                base,
-            )
-        }
+            AxisMap::linear(ext.x.0, ext.x.1, n_x, self.x_tick_step)
+        };
+        let ya = if self.log_y {
+            // Label every decade when they fit at all.
+            let decades = (ext.y.1 / ext.y.0).log10().round().max(1.0) as usize;
+            AxisMap::log(ext.y.0, ext.y.1, n_y.max((decades + 1).min(12)))
+        } else {
+            AxisMap::linear(ext.y.0, ext.y.1, n_y, None)
+        };
+        (xa, ya)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn draw_on<DB, YS>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        ext: &Extent,
-        y_spec: YS,
-        (n_x, n_y): (usize, usize),
-        (fx, fy): (TickLabeller<'_>, TickLabeller<'_>),
-        (x_title, y_title): (&str, &str),
-        y_tick_labels: &[String],
-        bar_base: f64,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        YS: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
-        YS::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
-    {
-        let tick_w = y_tick_labels
+    /// Labelled series that have at least one drawable point, in drawing order.
+    fn legend_entries(&self) -> Vec<Entry> {
+        self.series
             .iter()
-            .map(|s| text_width(area, s, TICK_PX))
+            .enumerate()
+            .filter(|(_, s)| {
+                !s.label.is_empty() && s.x.iter().zip(&s.y).any(|(x, y)| self.drawable(*x, *y))
+            })
+            .map(|(i, s)| (s.label.clone(), s.style, palette(s.color.unwrap_or(i))))
+            .collect()
+    }
+
+    /// Width and height of the legend box for `entries` [px].
+    fn legend_size<DB: DrawingBackend>(
+        area: &DrawingArea<DB, Shift>,
+        entries: &[Entry],
+    ) -> (i32, i32) {
+        let w = entries
+            .iter()
+            .map(|e| text_width(area, &e.0, LEGEND_PX))
             .max()
-            .unwrap_or(20);
-        let y_area = tick_w + DESC_PX as u32 + 22;
-        let x_area = TICK_PX as u32 + DESC_PX as u32 + 24;
+            .unwrap_or(0);
+        (w as i32 + 28 + 24, entries.len() as i32 * LEGEND_ROW + 12)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        let ext = self.extent()?;
+        let entries = self.legend_entries();
+        let outside = self.legend == Legend::Right && entries.len() > 1;
+        let legend_w = if outside {
+            Self::legend_size(area, &entries).0 as u32 + 12
+        } else {
+            0
+        };
+        let (w, h) = area.dim_in_pixel();
+        let (xa, ya) = self.axes(&ext, (w.saturating_sub(legend_w), h));
         let mut builder = ChartBuilder::on(area);
         builder
             .margin_top(8)
-            .margin_right(24)
+            .margin_right(24 + legend_w)
             .margin_left(8)
             .margin_bottom(6)
-            .x_label_area_size(x_area)
-            .y_label_area_size(y_area);
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(y_label_area(area, &ya));
         if !self.title.is_empty() {
             builder.caption(&self.title, bold_font(TITLE_PX));
         }
         let mut chart = builder
-            .build_cartesian_2d(ext.x.0..ext.x.1, y_spec)
+            .build_cartesian_2d(coord(&xa), coord(&ya))
             .map_err(render_err)?;
+        draw_mesh(&mut chart, (&xa, &ya), (&self.x_label, &self.y_label), true)?;
+        let occ = self.draw_series(&mut chart, &ext, (&xa, &ya))?;
+        if entries.len() < 2 {
+            return Ok(());
+        }
+        if outside {
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            let (bx, by) = area.get_base_pixel();
+            return draw_legend_box(area, (px.end - bx + 12, py.start - by), &entries);
+        }
+        let corner = match self.legend {
+            Legend::Auto => occ.emptiest_corner(Self::legend_size(area, &entries), 10),
+            other => other,
+        };
+        let pos = match corner {
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Legend::Hidden => return Ok(()),
+            _ => SeriesLabelPosition::UpperRight,
+        };
         chart
-            .configure_mesh()
-            .x_labels(n_x)
-            .y_labels(n_y)
-            .x_label_formatter(fx)
-            .y_label_formatter(fy)
-            .x_desc(x_title)
-            .y_desc(y_title)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
-            .bold_line_style(BLACK.mix(0.12))
-            .light_line_style(BLACK.mix(0.04))
-            .axis_style(BLACK.mix(0.8))
+            .configure_series_labels()
+            .position(pos)
+            .margin(10)
+            .legend_area_size(28)
+            .label_font(font(LEGEND_PX))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
             .draw()
-            .map_err(render_err)?;
+            .map_err(render_err)
+    }
 
+    /// Draws every series; returns where data was drawn (for the legend placement).
+    fn draw_series<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        ext: &Extent,
+        (xa, ya): (&AxisMap, &AxisMap),
+    ) -> Result<Occupancy, PlotError> {
         let (px_range, py_range) = chart.plotting_area().get_pixel_range();
         let grid = PixelGrid::new(px_range.clone(), py_range.clone());
-        let mut occ = Occupancy::new(px_range.clone(), py_range.clone());
-        let mut n_labelled = 0;
-        let mut bar_index = 0usize;
+        let mut occ = Occupancy::new(px_range, py_range);
         let n_bar_series = self
             .series
             .iter()
             .filter(|s| s.style == Style::Bars)
             .count();
+        let bar_base = if self.log_y {
+            ya.lo
+        } else {
+            0f64.clamp(ya.lo, ya.hi)
+        };
+        let mut bar_index = 0usize;
         for (i, s) in self.series.iter().enumerate() {
             let color = palette(s.color.unwrap_or(i));
-            let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.y.iter().copied()).collect();
-            let px: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+            let pts: Vec<Option<(f64, f64)>> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .map(|(&x, &y)| Some((xa.map(x)?, ya.map(y)?)))
+                    .collect();
             let mut labelled = false;
             match s.style {
                 Style::Line | Style::LineMarkers => {
-                    for run in finite_runs(&pts, self.log_y) {
-                        let thinned = thin_line(&pts[run.clone()], &px[run]);
+                    for run in finite_runs(&pts) {
+                        let run: Vec<(f64, f64)> = pts[run].iter().flatten().copied().collect();
+                        let px: Vec<(i32, i32)> =
+                            run.iter().map(|p| chart.backend_coord(p)).collect();
+                        let thinned = thin_line(&run, &px);
                         let tp: Vec<(i32, i32)> =
                             thinned.iter().map(|p| chart.backend_coord(p)).collect();
                         tp.windows(2).for_each(|w| occ.mark_segment(w[0], w[1]));
@@ -1126,43 +1183,44 @@ impl Figure {
                         let a = chart
                             .draw_series(
                                 pts.iter()
-                                    .filter(|p| drawable(p.0, p.1, self.log_y))
+                                    .flatten()
                                     .map(|&p| Circle::new(p, 3, color.filled())),
                             )
                             .map_err(render_err)?;
-                        if !labelled {
-                            attach_legend(a, s, color, &mut labelled);
-                        }
+                        attach_legend(a, s, color, &mut labelled);
                     }
                 }
                 Style::Markers => {
-                    for (p, q) in pts.iter().zip(&px) {
-                        if drawable(p.0, p.1, self.log_y) {
-                            occ.mark(*q);
-                        }
+                    for p in pts.iter().flatten() {
+                        occ.mark(chart.backend_coord(p));
                     }
                     let a = chart
                         .draw_series(
                             pts.iter()
-                                .filter(|p| drawable(p.0, p.1, self.log_y))
+                                .flatten()
                                 .map(|&p| Circle::new(p, 3, color.filled())),
                         )
                         .map_err(render_err)?;
                     attach_legend(a, s, color, &mut labelled);
                 }
                 Style::Dots => {
+                    // Sparse clouds (a short sweep) get bigger dots than dense diagrams.
                     let mut g = grid.clone();
                     let kept: Vec<(f64, f64)> = pts
                         .iter()
-                        .zip(&px)
-                        .filter(|(p, q)| drawable(p.0, p.1, self.log_y) && g.first_visit(**q))
-                        .map(|(p, q)| {
-                            occ.mark(*q);
-                            *p
+                        .flatten()
+                        .filter(|p| {
+                            let q = chart.backend_coord(p);
+                            g.first_visit(q) && {
+                                occ.mark(q);
+                                true
+                            }
                         })
+                        .copied()
                         .collect();
+                    let r = if kept.len() < 2000 { 2 } else { 1 };
                     let a = chart
-                        .draw_series(kept.into_iter().map(|p| Circle::new(p, 1, color.filled())))
+                        .draw_series(kept.into_iter().map(|p| Circle::new(p, r, color.filled())))
                         .map_err(render_err)?;
                     attach_legend(a, s, color, &mut labelled);
                 }
@@ -1171,73 +1229,73 @@ impl Figure {
                         (bar_index as f64 - (n_bar_series as f64 - 1.0) / 2.0) * ext.bar_width;
                     let hw = 0.5 * ext.bar_width;
                     bar_index += 1;
-                    for &(x, y) in pts.iter().filter(|p| drawable(p.0, p.1, self.log_y)) {
-                        occ.mark_rect(
-                            chart.backend_coord(&(x + off - hw, bar_base)),
-                            chart.backend_coord(&(x + off + hw, y)),
-                        );
+                    let rects: Vec<[(f64, f64); 2]> = pts
+                        .iter()
+                        .flatten()
+                        .map(|&(x, y)| [(x + off - hw, bar_base), (x + off + hw, y)])
+                        .collect();
+                    for r in &rects {
+                        occ.mark_rect(chart.backend_coord(&r[0]), chart.backend_coord(&r[1]));
                     }
                     let a = chart
-                        .draw_series(pts.iter().filter(|p| drawable(p.0, p.1, self.log_y)).map(
-                            |&(x, y)| {
-                                Rectangle::new(
-                                    [(x + off - hw, bar_base), (x + off + hw, y)],
-                                    color.filled(),
-                                )
-                            },
-                        ))
+                        .draw_series(rects.into_iter().map(|r| Rectangle::new(r, color.filled())))
                         .map_err(render_err)?;
                     attach_legend(a, s, color, &mut labelled);
                 }
             }
-            if labelled {
-                n_labelled += 1;
-            }
         }
-        let legend = if self.legend == Legend::Auto {
-            let labels = self.series.iter().filter(|s| !s.label.is_empty());
-            let w = labels
-                .clone()
-                .map(|s| text_width(area, &s.label, LEGEND_PX))
-                .max()
-                .unwrap_or(0);
-            let size = (w as i32 + 28 + 24, n_labelled * (LEGEND_PX as i32 + 8) + 12);
-            occ.emptiest_corner(size, 10)
-        } else {
-            self.legend
-        };
-        let pos = match legend {
-            Legend::Auto | Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
-            Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
-            Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
-            Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
-            Legend::Hidden => None,
-        };
-        if let (Some(pos), true) = (pos, n_labelled > 1) {
-            chart
-                .configure_series_labels()
-                .position(pos)
-                .margin(10)
-                .legend_area_size(28)
-                .label_font(font(LEGEND_PX))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .draw()
-                .map_err(render_err)?;
-        }
-        Ok(())
+        Ok(occ)
     }
+}
+
+/// Draws a legend box for `entries` with its top-left corner at `at` (pixels of `area`).
+fn draw_legend_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    entries: &[Entry],
+) -> Result<(), PlotError> {
+    let (w, h) = Figure::legend_size(area, entries);
+    let (x, y) = at;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + w, y + h)],
+        WHITE.mix(0.85).filled(),
+    ))
+    .map_err(render_err)?;
+    area.draw(&Rectangle::new([(x, y), (x + w, y + h)], BLACK.mix(0.4)))
+        .map_err(render_err)?;
+    for (i, (label, style, color)) in entries.iter().enumerate() {
+        let top = y + 8 + i as i32 * LEGEND_ROW;
+        let (kx, ky) = (x + 10, top + LEGEND_PX as i32 / 2);
+        let color = *color;
+        match style {
+            Style::Line | Style::LineMarkers => area.draw(&PathElement::new(
+                vec![(kx, ky), (kx + 22, ky)],
+                color.stroke_width(3),
+            )),
+            Style::Markers | Style::Dots => {
+                area.draw(&Circle::new((kx + 11, ky), 4, color.filled()))
+            }
+            Style::Bars => area.draw(&Rectangle::new(
+                [(kx + 3, ky - 6), (kx + 19, ky + 6)],
+                color.filled(),
+            )),
+        }
+        .map_err(render_err)?;
+        area.draw(&Text::new(label.clone(), (kx + 30, top), font(LEGEND_PX)))
+            .map_err(render_err)?;
+    }
+    Ok(())
 }
 
 type SeriesAnno<'a, DB> = plotters::chart::SeriesAnno<'a, DB>;
 
 /// Index ranges of maximal runs of consecutive drawable points: a line is broken at a NaN
 /// instead of joined across it.
-fn finite_runs(pts: &[(f64, f64)], log_y: bool) -> Vec<Range<usize>> {
+fn finite_runs(pts: &[Option<(f64, f64)>]) -> Vec<Range<usize>> {
     let mut runs = Vec::new();
     let mut start = None;
     for (i, p) in pts.iter().enumerate() {
-        match (drawable(p.0, p.1, log_y), start) {
+        match (p.is_some(), start) {
             (true, None) => start = Some(i),
             (false, Some(s0)) => {
                 runs.push(s0..i);
@@ -1572,11 +1630,14 @@ impl Render for Heatmap {
                 nx * ny
             )));
         }
-        for (name, c) in [("x", &self.x), ("y", &self.y)] {
+        for (name, c, log) in [("x", &self.x, self.log_x), ("y", &self.y, self.log_y)] {
             if c.iter().any(|v| !v.is_finite()) || c.windows(2).any(|w| w[1] <= w[0]) {
                 return Err(self.bad(format!(
                     "{name} cell centres must be finite and strictly increasing"
                 )));
+            }
+            if log && c.iter().any(|v| *v <= 0.0) {
+                return Err(self.bad(format!("{name} cell centres must be > 0 on a log axis")));
             }
         }
         if let Some(cats) = &self.categories {
@@ -1597,7 +1658,59 @@ impl Render for Heatmap {
                 .map_err(render_err)?
         };
         let (w, h) = body.dim_in_pixel();
-        let side_w = match &self.categories {
+        let n_y = ((h as usize).saturating_sub(100) / 60).clamp(3, 8);
+        let side_w = self.side_width(area, n_y)?;
+        let (main, side) = body.split_horizontally(w.saturating_sub(side_w));
+        // Cell edges in chart coordinates (log10 on a log axis: geometric midpoints).
+        let chart_of = |c: &[f64], log: bool| -> Vec<f64> {
+            c.iter().map(|v| if log { v.log10() } else { *v }).collect()
+        };
+        let ex = cell_edges(&chart_of(&self.x, self.log_x));
+        let ey = cell_edges(&chart_of(&self.y, self.log_y));
+        let n_x = ((w.saturating_sub(side_w) as usize).saturating_sub(120) / 110).clamp(3, 10);
+        let axis = |e: &[f64], log: bool, n: usize| {
+            let (a, b) = (e[0], e[e.len() - 1]);
+            if log {
+                AxisMap::log(10f64.powf(a), 10f64.powf(b), n)
+            } else {
+                AxisMap::linear(a, b, n, None)
+            }
+        };
+        let (xa, ya) = (axis(&ex, self.log_x, n_x), axis(&ey, self.log_y, n_y));
+        let mut chart = ChartBuilder::on(&main)
+            .margin_top(8)
+            .margin_left(8)
+            .margin_right(12)
+            .margin_bottom(6)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(y_label_area(area, &ya))
+            .build_cartesian_2d(coord(&xa), coord(&ya))
+            .map_err(render_err)?;
+        self.draw_cells(&mut chart, &ex, &ey)?;
+        draw_mesh(
+            &mut chart,
+            (&xa, &ya),
+            (&self.x_label, &self.y_label),
+            false,
+        )?;
+        match &self.categories {
+            Some(cats) => {
+                let (_, plot_y) = chart.plotting_area().get_pixel_range();
+                draw_categories(&side, plot_y.start - side.get_base_pixel().1, cats)
+            }
+            None => self.draw_colorbar(&side, side_w, n_y),
+        }
+    }
+}
+
+impl Heatmap {
+    /// Width of the colour bar or category legend right of the map [px].
+    fn side_width<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        n: usize,
+    ) -> Result<u32, PlotError> {
+        Ok(match &self.categories {
             Some(c) => {
                 c.iter()
                     .map(|s| text_width(area, s, LEGEND_PX))
@@ -1607,7 +1720,6 @@ impl Render for Heatmap {
             }
             None => {
                 let cr = self.color_range()?;
-                let n = ((h as usize).saturating_sub(100) / 60).clamp(3, 8);
                 let cf = TickFormat::for_axis(cr.0, cr.1, n);
                 let tick_w = RangedCoordf64::from(cr.0..cr.1)
                     .key_points(n)
@@ -1617,31 +1729,16 @@ impl Render for Heatmap {
                     .unwrap_or(20);
                 28 + 8 + tick_w + DESC_PX as u32 + 24
             }
-        };
-        let (main, side) = body.split_horizontally(w.saturating_sub(side_w));
-        let (ex, ey) = (cell_edges(&self.x), cell_edges(&self.y));
-        let xr = (ex[0], ex[ex.len() - 1]);
-        let yr = (ey[0], ey[ey.len() - 1]);
-        let n_x = ((w.saturating_sub(side_w) as usize).saturating_sub(120) / 110).clamp(3, 10);
-        let n_y = ((h as usize).saturating_sub(100) / 60).clamp(3, 8);
-        let xf = TickFormat::for_axis(xr.0, xr.1, n_x);
-        let yf = TickFormat::for_axis(yr.0, yr.1, n_y);
-        let tick_w = RangedCoordf64::from(yr.0..yr.1)
-            .key_points(n_y)
-            .into_iter()
-            .map(|v| text_width(area, &yf.format(v), TICK_PX))
-            .max()
-            .unwrap_or(20);
-        let x_area = TICK_PX as u32 + DESC_PX as u32 + 24;
-        let mut chart = ChartBuilder::on(&main)
-            .margin_top(8)
-            .margin_left(8)
-            .margin_right(12)
-            .margin_bottom(6)
-            .x_label_area_size(x_area)
-            .y_label_area_size(tick_w + DESC_PX as u32 + 22)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(render_err)?;
+        })
+    }
+
+    /// Fills every cell between the chart-coordinate edges `ex`, `ey`.
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        ex: &[f64],
+        ey: &[f64],
+    ) -> Result<(), PlotError> {
         let crange = if self.categories.is_none() {
             self.color_range()?
         } else {
@@ -1659,76 +1756,67 @@ impl Render for Heatmap {
                 Rectangle::new([(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])], c.filled())
             }))
             .map_err(render_err)?;
-        let xfmt = |v: &f64| xf.format(*v);
-        let yfmt = |v: &f64| yf.format(*v);
-        chart
-            .configure_mesh()
+        Ok(())
+    }
+
+    fn draw_colorbar<DB: DrawingBackend>(
+        &self,
+        side: &DrawingArea<DB, Shift>,
+        side_w: u32,
+        n_y: usize,
+    ) -> Result<(), PlotError> {
+        let crange = self.color_range()?;
+        let cf = TickFormat::for_axis(crange.0, crange.1, n_y);
+        let mut bar = ChartBuilder::on(side)
+            .margin_top(8)
+            .margin_bottom(6)
+            .margin_left(4)
+            .margin_right(4)
+            .x_label_area_size(X_LABEL_AREA)
+            .right_y_label_area_size(side_w - 36)
+            .build_cartesian_2d(0f64..1f64, crange.0..crange.1)
+            .map_err(render_err)?;
+        let n = 128;
+        let dv = (crange.1 - crange.0) / n as f64;
+        bar.draw_series((0..n).map(|i| {
+            let v = crange.0 + dv * i as f64;
+            Rectangle::new(
+                [(0.0, v), (1.0, v + dv)],
+                viridis((i as f64 + 0.5) / n as f64).filled(),
+            )
+        }))
+        .map_err(render_err)?;
+        let cfmt = |v: &f64| cf.format(*v);
+        bar.configure_mesh()
             .disable_mesh()
-            .x_labels(n_x)
+            .disable_x_axis()
             .y_labels(n_y)
-            .x_label_formatter(&xfmt)
-            .y_label_formatter(&yfmt)
-            .x_desc(xf.title(&self.x_label))
-            .y_desc(yf.title(&self.y_label))
+            .y_label_formatter(&cfmt)
+            .y_desc(cf.title(&self.colorbar_label))
             .label_style(font(TICK_PX))
             .axis_desc_style(font(DESC_PX))
             .axis_style(BLACK.mix(0.8))
             .draw()
-            .map_err(render_err)?;
-
-        match &self.categories {
-            Some(cats) => {
-                let (_, plot_y) = chart.plotting_area().get_pixel_range();
-                let (sx, sy) = side.get_base_pixel();
-                let top = plot_y.start - sy;
-                for (i, name) in cats.iter().enumerate() {
-                    let y = top + 6 + 26 * i as i32;
-                    side.draw(&Rectangle::new([(6, y), (24, y + 18)], palette(i).filled()))
-                        .map_err(render_err)?;
-                    side.draw(&Rectangle::new([(6, y), (24, y + 18)], BLACK.mix(0.5)))
-                        .map_err(render_err)?;
-                    side.draw(&Text::new(name.clone(), (32, y + 1), font(LEGEND_PX)))
-                        .map_err(render_err)?;
-                }
-                let _ = sx;
-            }
-            None => {
-                let cf = TickFormat::for_axis(crange.0, crange.1, n_y);
-                let mut bar = ChartBuilder::on(&side)
-                    .margin_top(8)
-                    .margin_bottom(6)
-                    .margin_left(4)
-                    .margin_right(4)
-                    .x_label_area_size(x_area)
-                    .right_y_label_area_size(side_w - 36)
-                    .build_cartesian_2d(0f64..1f64, crange.0..crange.1)
-                    .map_err(render_err)?;
-                let n = 128;
-                let dv = (crange.1 - crange.0) / n as f64;
-                bar.draw_series((0..n).map(|i| {
-                    let v = crange.0 + dv * i as f64;
-                    Rectangle::new(
-                        [(0.0, v), (1.0, v + dv)],
-                        viridis((i as f64 + 0.5) / n as f64).filled(),
-                    )
-                }))
-                .map_err(render_err)?;
-                let cfmt = |v: &f64| cf.format(*v);
-                bar.configure_mesh()
-                    .disable_mesh()
-                    .disable_x_axis()
-                    .y_labels(n_y)
-                    .y_label_formatter(&cfmt)
-                    .y_desc(cf.title(&self.colorbar_label))
-                    .label_style(font(TICK_PX))
-                    .axis_desc_style(font(DESC_PX))
-                    .axis_style(BLACK.mix(0.8))
-                    .draw()
-                    .map_err(render_err)?;
-            }
-        }
-        Ok(())
+            .map_err(render_err)
     }
+}
+
+/// The legend of a categorical map: one swatch per category, from `top` [px of `side`] down.
+fn draw_categories<DB: DrawingBackend>(
+    side: &DrawingArea<DB, Shift>,
+    top: i32,
+    cats: &[String],
+) -> Result<(), PlotError> {
+    for (i, name) in cats.iter().enumerate() {
+        let y = top + 6 + 26 * i as i32;
+        side.draw(&Rectangle::new([(6, y), (24, y + 18)], palette(i).filled()))
+            .map_err(render_err)?;
+        side.draw(&Rectangle::new([(6, y), (24, y + 18)], BLACK.mix(0.5)))
+            .map_err(render_err)?;
+        side.draw(&Text::new(name.clone(), (32, y + 1), font(LEGEND_PX)))
+            .map_err(render_err)?;
+    }
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1910,8 +1998,24 @@ mod tests {
         assert_eq!((f.exp, f.format(0.2)), (0, "0.2".to_string()));
         let f = TickFormat::for_axis(0.0, 2.5e8, 6);
         assert_eq!(f.exp, 6);
-        assert_eq!(format_log_tick(1e-5), "10⁻⁵");
-        assert_eq!(format_log_tick(0.01), "0.01");
+    }
+
+    #[test]
+    fn a_combining_dot_is_drawn_above_its_letter() {
+        use ab_glyph::Font;
+        let style = plotters_backend::FontStyle::Normal;
+        let (g, w) = layout_glyphs("δ̇ [m/s]", style, 17.0, 12.0);
+        let (plain, w0) = layout_glyphs("δ [m/s]", style, 17.0, 12.0);
+        assert_eq!(
+            (g.len(), w),
+            (plain.len() + 1, w0),
+            "the mark takes no room"
+        );
+        let font = dejavu_ref(style);
+        let ink = |g: &ab_glyph::Glyph| font.outline_glyph(g.clone()).unwrap().px_bounds();
+        let (base, dot) = (ink(&g[0]), ink(&g[1]));
+        assert!(dot.max.y < base.min.y, "dot {dot:?} above δ {base:?}");
+        assert!(dot.min.x >= base.min.x && dot.max.x <= base.max.x);
     }
 
     #[test]
