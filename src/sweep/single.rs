@@ -177,13 +177,15 @@ pub fn write_run_plots(dir: &Path, rec: &Recorder, a: &RunAnalysis) -> Result<()
 
     let orders: Vec<f64> = a.spectrum.frequency.iter().map(|f| f / fm).collect();
     let amps: Vec<f64> = a.spectrum.amplitude.iter().map(|x| x.abs() * um).collect();
-    let hi = orders.iter().position(|&o| o > 6.0).unwrap_or(orders.len());
+    // Orders up to 6, with headroom past the sixth harmonic.
+    let hi = orders.iter().position(|&o| o > 6.5).unwrap_or(orders.len());
     Figure::new(
         format!("DTE spectrum (f_m = {fm:.1} Hz)"),
         "frequency / mesh frequency [-]",
         "amplitude [µm]",
     )
     .with_log_y(true)
+    .with_x_range(0.0, 6.5)
     .with_series(Series::line(
         "",
         orders[1..hi].to_vec(),

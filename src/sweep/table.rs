@@ -219,11 +219,37 @@ fn direction_color(d: &str) -> usize {
     }
 }
 
-fn label_of(key: &str) -> String {
-    match key {
-        "load.input_speed_rpm" => "input speed [rpm]".into(),
-        k => k.to_string(),
+/// Axis label of a swept case key: the quantity and its unit, from the case schema (e.g.
+/// `load.input_speed_rpm` → "input speed ω1 [rpm]", `pinion.eccentricity` → "pinion mass
+/// eccentricity ρ [m]"); the key itself if the schema does not know it.
+pub(crate) fn label_of(key: &str) -> String {
+    let Some((section, name)) = key.split_once('.') else {
+        return key.to_string();
+    };
+    let Some(spec) = crate::case::schema::key(section, name) else {
+        return key.to_string();
+    };
+    let what = spec.what.strip_prefix("the ").unwrap_or(spec.what);
+    let what = what.replace(" (energy model)", "");
+    match section {
+        "pinion" | "gear" if !what.starts_with(section) => format!("{section} {what}"),
+        _ => what,
     }
+}
+
+/// Whether a swept key is a speed, so that a response against it is a frequency response.
+fn is_speed(key: &str) -> bool {
+    key.ends_with("_rpm")
+}
+
+/// Smallest y span of a sweep plot in µm: 10 × `simulation.atol` of the swept case (the
+/// integration noise of a constant is 10–16 atol), so that noise does not pass for a jump.
+fn noise_span_um(case_toml: &str) -> f64 {
+    let atol = toml::from_str::<toml::Table>(case_toml)
+        .ok()
+        .and_then(|t| t.get("simulation")?.get("atol")?.as_float())
+        .unwrap_or(1e-12);
+    10.0 * atol * 1e6
 }
 
 pub(crate) fn plots(dir: &Path) -> Result<(), String> {
@@ -283,6 +309,7 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
                 rv,
             )
             .with_categories(cats)
+            .with_log_axes(m.spec.axis.log, a2.log)
             .save(&dir.join(format!("regime_map_{name}")))
             .map_err(|e| e.to_string())?;
             Heatmap::new(
@@ -294,6 +321,7 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
                 pv,
             )
             .with_colorbar_label("DTE p2p [µm]")
+            .with_log_axes(m.spec.axis.log, a2.log)
             .save(&dir.join(format!("p2p_map_{name}")))
             .map_err(|e| e.to_string())?;
         }
@@ -302,18 +330,25 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
 
     let p2p = pts.numbers("dte_p2p");
     let rms = pts.numbers("dte_std");
-    let mut fr = Figure::new(
-        "frequency response: DTE peak-to-peak",
-        label_of(&key),
-        "DTE peak-to-peak [µm]",
-    )
-    .with_legend(Legend::Auto);
-    let mut fr_rms = Figure::new(
-        "frequency response: DTE RMS about the mean",
-        label_of(&key),
+    let floor = noise_span_um(&m.case);
+    let title = |what: &str| {
+        if is_speed(&key) {
+            format!("frequency response: {what}")
+        } else {
+            format!("{what} vs {key}")
+        }
+    };
+    let figure = |title: String, y: &str| {
+        Figure::new(title, label_of(&key), y)
+            .with_log_x(m.spec.axis.log)
+            .with_min_y_span(floor)
+            .with_legend(Legend::Auto)
+    };
+    let mut fr = figure(title("DTE peak-to-peak"), "DTE peak-to-peak [µm]");
+    let mut fr_rms = figure(
+        title("DTE standard deviation"),
         "DTE standard deviation [µm]",
-    )
-    .with_legend(Legend::Auto);
+    );
     for name in &names {
         let mut xs: Vec<(f64, f64, f64)> = (0..x.len())
             .filter(|&k| &dirs[k] == name)
@@ -356,12 +391,10 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
         e.0.push(px[k]);
         e.1.push(pd[k] * um);
     }
-    let mut bif = Figure::new(
+    let mut bif = figure(
         format!("bifurcation diagram: Poincaré DTE once per {section} period"),
-        label_of(&key),
         "Poincaré DTE δ [µm]",
-    )
-    .with_legend(Legend::Auto);
+    );
     for name in &names {
         if let Some((a, b)) = by.remove(name.as_str()) {
             bif = bif.with_series(
@@ -372,4 +405,21 @@ pub(crate) fn plots(dir: &Path) -> Result<(), String> {
     bif.save(&dir.join("bifurcation"))
         .map_err(|e| e.to_string())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod label_tests {
+    use super::label_of;
+
+    #[test]
+    fn swept_keys_are_labelled_with_quantity_and_unit() {
+        assert_eq!(label_of("load.input_speed_rpm"), "input speed ω1 [rpm]");
+        assert_eq!(label_of("mesh.backlash"), "backlash half-clearance b0 [m]");
+        assert_eq!(
+            label_of("pinion.eccentricity"),
+            "pinion mass eccentricity ρ [m]"
+        );
+        assert_eq!(label_of("gear.face_width"), "gear face width L [m]");
+        assert_eq!(label_of("nonsense"), "nonsense");
+    }
 }
