@@ -102,3 +102,29 @@ fn claim2_fails_when_the_start_up_transient_is_kept() {
         r.claims[1].reason
     );
 }
+
+#[test]
+fn claim2_holds_for_a_constant_mesh_stiffness_through_the_cli() {
+    // A constant DTE: its p2p is integration noise (~1e-11 m), so a residual relative to it is
+    // of order 1; the absolute floor of 100 × simulation.atol judges it periodic.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_geardyn"))
+        .args(["paper", "--out", out.to_str().unwrap()])
+        .args(["--set", "mesh.model=constant"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let study: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let claim2 = &study["claims"][1];
+    assert_eq!(claim2["verdict"], "holds", "{}", claim2["reason"]);
+    for fam in study["families"].as_array().unwrap() {
+        let zero = &fam["levels"][0];
+        let residual = zero["mesh_period_residual_m"].as_f64().unwrap();
+        assert!(residual < 100.0 * 1e-12, "{residual}");
+        assert_eq!(fam["claim2"]["verdict"], "holds");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("× `simulation.atol`"), "the rule is stated");
+}

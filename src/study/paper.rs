@@ -12,7 +12,7 @@
 //! smallest whole number of revolutions of its eccentric gear that covers the case's
 //! `simulation.duration`: `n_rev·z_i·T_m`. One pinion revolution is 23 mesh periods, one gear
 //! revolution 47, so with N samples per mesh period the window holds exactly `n_rev·z_i·N`
-//! samples (MODEL.md §5 grid), and the mesh harmonics and the eccentric lines k·f_m ± f_rot all
+//! samples (docs/model.md §7 grid), and the mesh harmonics and the eccentric lines k·f_m ± f_rot all
 //! fall on spectral bins (rectangular window, no leakage). For the paper case (0.08 s) that is
 //! 4 pinion revolutions (92 T_m) and 2 gear revolutions (94 T_m = 0.0817 s).
 //! [`WindowPolicy::AsGiven`] keeps the case's duration unchanged (to show what a window of
@@ -92,6 +92,13 @@ pub struct Tolerances {
     pub claim2_holds: f64,
     /// … and holds approximately within this one.
     pub claim2_approx: f64,
+    /// Claim 2 also holds if the residual max_k |δ(t_k + T_m) − δ(t_k)| is at most this many
+    /// times `simulation.atol` [m], whatever the p2p: a constant (or numerically constant) DTE
+    /// has a p2p made of integration noise alone, which no fraction of itself can judge. The
+    /// noise of a constant-stiffness run is 10–16 atol (measured for atol = 1e-14 … 1e-10 m).
+    pub claim2_atol_holds: f64,
+    /// … and holds approximately within this many times `simulation.atol`.
+    pub claim2_atol_approx: f64,
     /// Claim 3 holds if the spread over β of max DTE and of min DTE is at most this fraction of
     /// how far the eccentricity moves the extremes at all (the largest |max_ρ − max_0| or
     /// |min_ρ − min_0| over β) …
@@ -106,6 +113,8 @@ impl Default for Tolerances {
             claim1_change: 1e-3,
             claim2_holds: 1e-3,
             claim2_approx: 1e-2,
+            claim2_atol_holds: 100.0,
+            claim2_atol_approx: 1000.0,
             claim3_holds: 0.05,
             claim3_approx: 0.25,
         }
@@ -219,6 +228,8 @@ pub struct RunResult {
     pub stats: SignalStats,
     /// max_k |δ(t_k + T_m) − δ(t_k)| / p2p [-]: 0 for a T_m-periodic response.
     pub mesh_period_residual: f64,
+    /// max_k |δ(t_k + T_m) − δ(t_k)| [m] (the same residual, not divided by the p2p).
+    pub mesh_period_residual_m: f64,
     /// The same after one revolution of the eccentric gear (NaN if the window is shorter) [-].
     pub revolution_residual: f64,
     /// Periodicity of the once-per-mesh-period Poincaré section (δ, δ̇), e.g. "1T".
@@ -404,6 +415,8 @@ pub struct StudyResult {
     pub runs: usize,
     /// Backlash half-clearance b0 [m].
     pub backlash: f64,
+    /// Absolute integration tolerance `simulation.atol` of the runs [m] (claim 2's floor).
+    pub atol: f64,
     /// Smallest DTE over all runs minus b0 [m] (negative: the teeth separated).
     pub min_contact_margin: f64,
     /// Located crossings over all runs (transient included).
@@ -482,14 +495,21 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         Eccentric::Pinion => case.pair.pinion.teeth,
         Eccentric::Gear => case.pair.gear.teeth,
     } as usize;
-    let residual = |shift: usize| {
-        if dte.len() <= shift || stats.p2p == 0.0 {
-            return if dte.len() <= shift { f64::NAN } else { 0.0 };
+    let residual_m = |shift: usize| {
+        if dte.len() <= shift {
+            return f64::NAN;
         }
-        let m = (0..dte.len() - shift)
+        (0..dte.len() - shift)
             .map(|k| (dte[k + shift] - dte[k]).abs())
-            .fold(0.0, f64::max);
-        m / stats.p2p
+            .fold(0.0, f64::max)
+    };
+    let residual = |shift: usize| {
+        let m = residual_m(shift);
+        if m == 0.0 {
+            0.0
+        } else {
+            m / stats.p2p
+        }
     };
     let section: Vec<[f64; 2]> = rec
         .samples
@@ -504,6 +524,7 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         spec: *spec,
         t: rec.samples.iter().map(|s| s.t).collect(),
         mesh_period_residual: residual(n),
+        mesh_period_residual_m: residual_m(n),
         revolution_residual: residual(n * teeth),
         poincare,
         crossings_total: rec.events.len(),
@@ -579,8 +600,16 @@ pub fn judge_claim1(p2p: &[f64], ecc_p2p: &[f64], tol: f64) -> Judgement {
 }
 
 /// Claim 2 ("ρ = 0 gives a stable periodic DTE") from the mesh-period residual
-/// max |δ(t + T_m) − δ(t)| / p2p of the ρ = 0 run.
-pub fn judge_claim2(residual: f64, holds: f64, approx: f64) -> Judgement {
+/// r = max |δ(t + T_m) − δ(t)| [m] of the ρ = 0 run, its DTE peak-to-peak `p2p` [m] and the
+/// absolute tolerance `atol` [m] of the run.
+///
+/// The rule: holds if r ≤ max(`claim2_holds`·p2p, `claim2_atol_holds`·atol), approximately if
+/// r ≤ max(`claim2_approx`·p2p, `claim2_atol_approx`·atol). The absolute floor judges a
+/// constant DTE, whose p2p is integration noise: relative to that p2p its residual is O(1)
+/// whatever the tolerance. The measure is r divided by the "holds" bound (≤ 1: holds).
+pub fn judge_claim2(residual: f64, p2p: f64, atol: f64, t: &Tolerances) -> Judgement {
+    let holds = (t.claim2_holds * p2p).max(t.claim2_atol_holds * atol);
+    let approx = (t.claim2_approx * p2p).max(t.claim2_atol_approx * atol);
     let verdict = if residual <= holds {
         Verdict::Holds
     } else if residual <= approx {
@@ -588,12 +617,19 @@ pub fn judge_claim2(residual: f64, holds: f64, approx: f64) -> Judgement {
     } else {
         Verdict::DoesNotHold
     };
+    let relative = if p2p > 0.0 { residual / p2p } else { 0.0 };
     Judgement {
         verdict,
-        measure: residual,
+        measure: residual / holds,
         reason: format!(
-            "max |δ(t + T_m) − δ(t)| over the window = {:.3e} × DTE p2p (holds ≤ {:.0e}, approximately ≤ {:.0e})",
-            residual, holds, approx
+            "max |δ(t + T_m) − δ(t)| over the window = {:.3e} m = {:.3e} × DTE p2p = {:.3} × atol (holds ≤ {:.0e} × p2p or ≤ {} × atol, approximately ≤ {:.0e} × p2p or ≤ {} × atol)",
+            residual,
+            relative,
+            residual / atol,
+            t.claim2_holds,
+            t.claim2_atol_holds,
+            t.claim2_approx,
+            t.claim2_atol_approx
         ),
     }
 }
@@ -852,9 +888,10 @@ pub fn run_study(
             tol.claim1_change,
         );
         let claim2 = judge_claim2(
-            zero.mesh_period_residual,
-            tol.claim2_holds,
-            tol.claim2_approx,
+            zero.mesh_period_residual_m,
+            zero.stats.p2p,
+            base.simulation.atol,
+            &tol,
         );
         let claim3 = judge_claim3(
             &phases.iter().map(|r| r.stats.max).collect::<Vec<_>>(),
@@ -921,6 +958,7 @@ pub fn run_study(
         claims,
         runs: results.len(),
         backlash,
+        atol: base.simulation.atol,
         min_contact_margin: results
             .iter()
             .map(|r| r.stats.min)
@@ -956,12 +994,31 @@ mod tests {
 
     #[test]
     fn claim2_verdict_follows_the_periodicity_residual() {
-        assert_eq!(judge_claim2(1e-6, 1e-3, 1e-2).verdict, Verdict::Holds);
+        let t = Tolerances::default();
+        let (p2p, atol) = (1e-5, 1e-12);
+        let judge = |r: f64| judge_claim2(r * p2p, p2p, atol, &t).verdict;
+        assert_eq!(judge(1e-6), Verdict::Holds);
+        assert_eq!(judge(5e-3), Verdict::HoldsApproximately);
+        assert_eq!(judge(0.3), Verdict::DoesNotHold);
+    }
+
+    #[test]
+    fn claim2_judges_a_constant_dte_against_the_absolute_floor() {
+        let t = Tolerances::default();
+        let atol = 1e-12;
+        // Integration noise of 13 atol on a constant DTE: 0.8 × its own p2p, yet periodic.
+        let j = judge_claim2(1.3e-11, 1.65e-11, atol, &t);
+        assert_eq!(j.verdict, Verdict::Holds, "{}", j.reason);
+        assert!(j.reason.contains("13.000 × atol"), "{}", j.reason);
+        assert_eq!(judge_claim2(0.0, 0.0, atol, &t).verdict, Verdict::Holds);
         assert_eq!(
-            judge_claim2(5e-3, 1e-3, 1e-2).verdict,
+            judge_claim2(5e-10, 6e-10, atol, &t).verdict,
             Verdict::HoldsApproximately
         );
-        assert_eq!(judge_claim2(0.3, 1e-3, 1e-2).verdict, Verdict::DoesNotHold);
+        assert_eq!(
+            judge_claim2(5e-9, 6e-9, atol, &t).verdict,
+            Verdict::DoesNotHold
+        );
     }
 
     #[test]
