@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""NumPy/SciPy baseline of the geardyn spur-gear-pair model (MODEL.md), written as a gear
+"""NumPy/SciPy baseline of the geardyn spur-gear-pair model (docs/model.md), written as a gear
 researcher would write it: a Python right-hand side and ``scipy.integrate.solve_ivp``.
 
 Two jobs:
@@ -18,7 +18,7 @@ If the venv cannot be created (e.g. a Debian python without ``ensurepip``), it f
 ``python3 -m pip install --quiet --user numpy scipy`` into the user site. Non-interactive.
 ``bench/.venv`` is git-ignored; delete it to force a fresh install.
 
-Model (MODEL.md, not the paper's misprinted equations)
+Model (docs/model.md, not the paper's misprinted equations)
 ------------------------------------------------------
 States ``[x1, y1, θ1, x2, y2, θ2, ẋ1, ẏ1, θ̇1, ẋ2, ẏ2, θ̇2]``. φ_i = ω_i t + θ_i + β_i, φ̇_i = ω_i + θ̇_i.
 Per-gear 3x3 mass blocks solved in closed form (see ``make_rhs``; the gear's block is derived there).
@@ -126,7 +126,7 @@ DRIVE, FREE, BACK = 1, 0, -1
 # Parameters
 # ----------------------------------------------------------------------------------------------
 def contact_ratio(z1, z2, module, alpha, ha=1.0):
-    """Involute contact ratio of a standard pair (MODEL.md §3)."""
+    """Involute contact ratio of a standard pair (docs/model.md §4)."""
     r1, r2 = 0.5 * module * z1, 0.5 * module * z2
     rb1, rb2 = r1 * math.cos(alpha), r2 * math.cos(alpha)
     ra1, ra2 = r1 + ha * module, r2 + ha * module
@@ -136,7 +136,7 @@ def contact_ratio(z1, z2, module, alpha, ha=1.0):
 
 
 def make_params(a):
-    """Derived parameters of the paper case (Table 1 + MODEL.md §5), overridden by the CLI."""
+    """Derived parameters of the paper case (Table 1 + docs/model.md §6), overridden by the CLI."""
     z1, z2, m1, m2, module = 23, 47, 0.21, 0.37, 2.5e-3
     alpha = math.radians(20.0)
     r1, r2 = 0.5 * module * z1, 0.5 * module * z2
@@ -158,7 +158,7 @@ def make_params(a):
 
 
 def static_state(p):
-    """Static equilibrium (MODEL.md §5) at k̄, ρ = 0, gravity on, drive flank, θ2 = 0, v = 0.
+    """Static equilibrium (docs/model.md §6) at k̄, ρ = 0, gravity on, drive flank, θ2 = 0, v = 0.
 
     With ρ = 0 and zero velocities the equations reduce to k x1 = −F sinα, k y1 = −F cosα − m1 g,
     0 = T1 − F R1 (so F = T1/R1; the gear's θ equation then holds because T2 = T1 R2/R1),
@@ -188,21 +188,21 @@ def dte(p, y):
 def make_rhs(p, km, contact):
     """RHS for one constant-stiffness segment (stiffness km) and a fixed contact state.
 
-    Pinion block (MODEL.md §2): with
+    Pinion block (docs/model.md §2): with
         F̃x1 = −F sinα − c ẋ1 − k x1 + m1 ρ1 φ̇1² cosφ1,
         F̃y1 = −F cosα − m1 g − c ẏ1 − k y1 + m1 ρ1 φ̇1² sinφ1,
         Q1  = T1 − F R1 − m1 g ρ1 cosφ1:
         I1 θ̈1 = Q1 + ρ1 (sinφ1 F̃x1 − cosφ1 F̃y1),
         ẍ1 = F̃x1/m1 + ρ1 sinφ1 θ̈1,  ÿ1 = F̃y1/m1 − ρ1 cosφ1 θ̈1.
 
-    Gear block — derived here from the gear's equations of MODEL.md §2 (verified by hand):
+    Gear block — derived here from the gear's equations of docs/model.md §2 (verified by hand):
         m2 ẍ2 − m2 ρ2 sinφ2 θ̈2 = F̃x2 := F sinα − c ẋ2 − k x2 + m2 ρ2 φ̇2² cosφ2
         m2 ÿ2 − m2 ρ2 cosφ2 θ̈2 = F̃y2 := F cosα − m2 g − c ẏ2 − k y2 − m2 ρ2 φ̇2² sinφ2
       so ẍ2 = F̃x2/m2 + ρ2 sinφ2 θ̈2 and ÿ2 = F̃y2/m2 + ρ2 cosφ2 θ̈2. Put into the θ2 equation
         (I2 + m2 ρ2²) θ̈2 − m2 ρ2 (ẍ2 sinφ2 + ÿ2 cosφ2) = Q2 := −T2 + F R2 + m2 g ρ2 cosφ2:
         (I2 + m2ρ2²) θ̈2 − ρ2 (sinφ2 F̃x2 + cosφ2 F̃y2) − m2 ρ2² (sin²φ2 + cos²φ2) θ̈2 = Q2
       =>  I2 θ̈2 = Q2 + ρ2 (sinφ2 F̃x2 + cosφ2 F̃y2)   — as stated in the brief. The same
-      substitution for the pinion reproduces MODEL.md's pinion formula (checked too). The
+      substitution for the pinion reproduces docs/model.md's pinion formula (checked too). The
       torsional and translational accelerations come out of one simultaneous solve per block.
     """
     sa, ca = math.sin(p["alpha"]), math.cos(p["alpha"])
@@ -275,7 +275,7 @@ def make_events(p, contact):
 
 
 def stiffness_segments(p, t_end):
-    """Constant-stiffness segments [(t_a, t_b, k)] covering [0, t_end] (MODEL.md §3)."""
+    """Constant-stiffness segments [(t_a, t_b, k)] covering [0, t_end] (docs/model.md §4)."""
     Tm, eps = p["Tm"], p["eps"]
     segs = []
     if p["stiffness_override"] is not None:

@@ -2,7 +2,7 @@
 //!
 //! Everything here follows from the number of teeth, the module, the pressure angle and the
 //! addendum coefficient of a pair cut without profile shift and mounted at the standard centre
-//! distance (MODEL.md §3):
+//! distance (docs/model.md §4):
 //!
 //! * pitch radius `r = m·z/2`, base radius `r_b = r·cos α`, tip radius `r_a = r + h_a·m`;
 //! * centre distance `a = r1 + r2`, base pitch `p_b = π·m·cos α`;

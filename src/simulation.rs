@@ -1,5 +1,5 @@
 //! One run of the gear pair: initial state, transient, and the kept window sampled on the
-//! output grid of MODEL.md §5.
+//! output grid of docs/model.md §7.
 //!
 //! The output grid is `t_k = t_window + k·T_m/N` for `k = 0 … round(duration·N/T_m) − 1`,
 //! where `t_window = t0 + transient`. The run integrates once, straight through the transient

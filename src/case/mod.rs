@@ -2,11 +2,11 @@
 //!
 //! Two stages, as in ripgrep's argument handling:
 //!
-//! 1. [`CaseFile`] holds the raw TOML table of a case file (MODEL.md §6) and its source name.
+//! 1. [`CaseFile`] holds the raw TOML table of a case file (the keys of the README's "Case files" table) and its source name.
 //!    Only its structure is checked on the way in — every section and key must be known
 //!    ([`schema::SECTIONS`]) — so `--set` assignments and parameter sweeps can change it freely.
 //! 2. [`CaseFile::resolve`] checks every value (type, finiteness, range, consistency between
-//!    keys), fills in the defaults of MODEL.md §5 and builds the resolved parameter structs of
+//!    keys), fills in the defaults of docs/model.md §6 and builds the resolved parameter structs of
 //!    [`crate::dynamics`] inside a [`Case`]. Nothing downstream sees an unvalidated value.
 //!
 //! Units are SI; keys ending in `_deg` are in degrees and `_rpm` in revolutions per minute. The
@@ -17,7 +17,7 @@
 //! derived defaults (inertia ½·m·r², output torque T1·R2/R1, contact ratio, constant stiffness k̄)
 //! are written as numbers, so the table re-runs the same case exactly.
 //!
-//! `cases/paper.toml` is the paper's Table 1 with the MODEL.md §5 defaults written out.
+//! `cases/paper.toml` is the paper's Table 1 with the docs/model.md §6 defaults written out.
 
 mod error;
 mod resolve;
@@ -70,7 +70,7 @@ impl Case {
             .expect("cases/paper.toml is a valid case")
     }
 
-    /// Number of output samples in the kept window, `round(duration·N/T_m)` (MODEL.md §5).
+    /// Number of output samples in the kept window, `round(duration·N/T_m)` (docs/model.md §7).
     pub fn output_samples(&self) -> u64 {
         let n = self.simulation.samples_per_mesh_period as f64;
         (self.simulation.duration * n / self.pair.mesh_period()).round() as u64
@@ -130,7 +130,7 @@ impl CaseFile {
 
     /// Applies a `--set section.key=value` assignment. The value is read as a TOML value
     /// (`mesh.model="constant"`, `load.input_torque=80`); text that is not a TOML value is taken
-    /// as a string (`mesh.model=constant`), MODEL.md §6. The value is checked by [`Self::resolve`].
+    /// as a string (`mesh.model=constant`), as the README's "Case files" section says. The value is checked by [`Self::resolve`].
     pub fn set(&mut self, assignment: &str) -> Result<(), CaseError> {
         let bad = |reason: &str| CaseError::BadAssignment {
             assignment: assignment.to_string(),
@@ -198,7 +198,7 @@ impl CaseFile {
         }
     }
 
-    /// Validates every value and builds the resolved [`Case`], with MODEL.md §5 defaults.
+    /// Validates every value and builds the resolved [`Case`], with docs/model.md §6 defaults.
     pub fn resolve(&self) -> Result<Case, CaseError> {
         self.resolve_both().map(|(case, _)| case)
     }

@@ -1,8 +1,8 @@
 //! The names a case file may use: every section, every key, and what each key means.
 //!
-//! This list is the contract of MODEL.md §6 plus geardyn's extensions (per-axis bearings,
-//! `[mesh] phase`, the integrator settings). A key not listed here is an error, so a misspelt
-//! key never silently falls back to its default.
+//! This list is the contract of the README's "Case files" table (docs/model.md §6) plus
+//! geardyn's extensions (per-axis bearings, `[mesh] phase`, the integrator settings). A key not
+//! listed here is an error, so a misspelt key never silently falls back to its default.
 
 /// One key of a section.
 #[derive(Debug, Clone, Copy)]

@@ -7,7 +7,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)
 }
 
-/// Table 1 with the MODEL.md §5 defaults, checked against hand-computed numbers:
+/// Table 1 with the docs/model.md §6 defaults, checked against hand-computed numbers:
 /// r1 = 28.75 mm, r2 = 58.75 mm, I = ½·m·r², R = r·cos 20°, T2 = T1·R2/R1 = 50·47/23,
 /// ω1 = 3000 rpm = 100π rad/s, ε = 1.66768, k̄ = k_d(ε−1) + k_s(2−ε) ≈ 2.10122e8 N/m.
 #[test]

@@ -1,4 +1,4 @@
-//! The 12 first-order equations of motion of the eccentric gear pair (MODEL.md §2–3).
+//! The 12 first-order equations of motion of the eccentric gear pair (docs/model.md §2–3).
 //!
 //! State vector `y` (SI units, [`State`]):
 //!
@@ -15,7 +15,7 @@
 //! pinion `I1·θ̈1 = Q1 + ρ1(sin φ1·F̃x − cos φ1·F̃y)`, `ẍ1 = F̃x/m1 + ρ1 sin φ1·θ̈1`,
 //! `ÿ1 = F̃y/m1 − ρ1 cos φ1·θ̈1`; gear `I2·θ̈2 = Q2 + ρ2(sin φ2·F̃x + cos φ2·F̃y)`,
 //! `ẍ2 = F̃x/m2 + ρ2 sin φ2·θ̈2`, `ÿ2 = F̃y/m2 + ρ2 cos φ2·θ̈2` (derived from the gear's rows of
-//! MODEL.md §2, whose mass centre sits at O2 + ρ2(cos φ2, −sin φ2)). Torsion and translation are
+//! docs/model.md §2, whose mass centre sits at O2 + ρ2(cos φ2, −sin φ2)). Torsion and translation are
 //! solved together at every evaluation; nothing is staggered and nothing is allocated.
 
 use super::pair::GearPair;
@@ -202,7 +202,7 @@ impl Equations {
     }
 
     /// Nominal pinion rotation angle ω1·t [rad]; a continuation keeps it continuous by restarting
-    /// at t0 = Φ/ω1 (MODEL.md §7).
+    /// at t0 = Φ/ω1 (docs/model.md §8).
     #[inline(always)]
     pub fn nominal_pinion_angle(&self, t: f64) -> f64 {
         self.omega1 * t

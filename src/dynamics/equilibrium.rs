@@ -1,10 +1,10 @@
-//! Initial states: the static equilibrium of MODEL.md §5, or rest.
+//! Initial states: the static equilibrium of docs/model.md §6, or rest.
 
 use super::equations::State;
 use super::pair::{GearPair, InitialState};
 
 /// Static equilibrium under the input torque at the mean mesh stiffness k̄, with ρ = 0, gravity
-/// on, the drive flank in contact, θ2 = 0 and all velocities zero (MODEL.md §5).
+/// on, the drive flank in contact, θ2 = 0 and all velocities zero (docs/model.md §6).
 ///
 /// The mesh force is F = T1/R1; each bearing carries its share along the line of action plus
 /// the weight, `x1 = −F sin α/k1x`, `y1 = −(F cos α + m1 g)/k1y`, `x2 = F sin α/k2x`,

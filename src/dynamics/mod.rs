@@ -1,4 +1,4 @@
-//! Equations of motion of the 6-DOF lateral–torsional gear pair (MODEL.md §2).
+//! Equations of motion of the 6-DOF lateral–torsional gear pair (docs/model.md §2).
 
 pub mod derived;
 pub mod equations;

@@ -8,7 +8,7 @@ use crate::geometry::PairGeometry;
 use crate::mesh::{MeshForceLaw, MeshPhase, StiffnessModel};
 use serde::Serialize;
 
-/// One gear body (MODEL.md §1).
+/// One gear body (docs/model.md §1).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GearBody {
     /// Number of teeth z [-].
@@ -107,7 +107,7 @@ impl GearPair {
 #[serde(rename_all = "lowercase")]
 pub enum InitialState {
     /// Static equilibrium at the mean stiffness with ρ = 0, gravity on, drive flank in contact,
-    /// θ2 = 0, all velocities zero (MODEL.md §5).
+    /// θ2 = 0, all velocities zero (docs/model.md §6).
     Static,
     /// All 12 states zero.
     Rest,

@@ -307,7 +307,7 @@ impl PairSeries {
 ///
 /// Mesh fraction u ∈ [0, 1): u = 0 is the start of a double-tooth zone (a new pair enters at the
 /// gear's tip), double contact lasts for u < ε − 1, single contact for the rest — the phase of
-/// MODEL.md §3's rectangular wave.
+/// docs/model.md §4's rectangular wave.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EnergyTvms {
     /// Mesh fraction u_i = i/N [-].

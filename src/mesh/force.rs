@@ -1,4 +1,4 @@
-//! Mesh force along the line of action with a backlash dead zone (MODEL.md §3).
+//! Mesh force along the line of action with a backlash dead zone (docs/model.md §3).
 //!
 //! `F_m = k_m·f(δ) + c_m·δ̇·[|δ| > b0]` with `f(δ) = δ − b0` on the drive flank (δ > b0),
 //! `δ + b0` on the back flank (δ < −b0) and zero inside the clearance. The contact state is a

@@ -36,7 +36,7 @@ pub enum StiffnessModel {
         stiffness: f64,
     },
     /// The paper's rectangular wave: in each mesh cycle the first `(ε − 1)` is double-tooth
-    /// contact, the rest single-tooth contact (MODEL.md §3).
+    /// contact, the rest single-tooth contact (docs/model.md §4).
     Rectangular {
         /// Single-tooth-pair stiffness k_s [N/m].
         single: f64,

@@ -16,7 +16,7 @@
 //! [`Direction::Independent`] points each start from the case's initial state and run in
 //! parallel (rayon). [`Direction::Up`] and [`Direction::Down`] walk the first axis upwards or
 //! downwards, one chain per value of the second axis, and carry the whole dynamic state from one
-//! point into the next (MODEL.md §7), so that a response stays on its branch and the up and down
+//! point into the next (docs/model.md §8), so that a response stays on its branch and the up and down
 //! sweeps show the jump hysteresis of the backlash nonlinearity. Chains run in parallel with one
 //! another, the points of a chain in order.
 //!

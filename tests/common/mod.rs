@@ -1,5 +1,5 @@
 //! Shared fixtures for the integration tests: the paper's pair built by hand from Table 1 and
-//! MODEL.md §5 (independently of the case-file parser).
+//! docs/model.md §6 (independently of the case-file parser).
 #![allow(dead_code)]
 
 use geardyn::dynamics::{Bearing, GearBody, GearPair, InitialState, Method, SimulationSettings};
