@@ -622,10 +622,13 @@ pub fn judge_claim2(residual: f64, p2p: f64, atol: f64, t: &Tolerances) -> Judge
         verdict,
         measure: residual / holds,
         reason: format!(
-            "max |δ(t + T_m) − δ(t)| over the window = {:.3e} m = {:.3e} × DTE p2p = {:.3} × atol (holds ≤ {:.0e} × p2p or ≤ {} × atol, approximately ≤ {:.0e} × p2p or ≤ {} × atol)",
+            "max |δ(t + T_m) − δ(t)| over the window = {:.3e} m = {:.3e} × DTE p2p = {} × atol (holds ≤ {:.0e} × p2p or ≤ {} × atol, approximately ≤ {:.0e} × p2p or ≤ {} × atol)",
             residual,
             relative,
-            residual / atol,
+            match residual / atol {
+                r if r < 0.01 => format!("{r:.1e}"),
+                r => format!("{r:.3}"),
+            },
             t.claim2_holds,
             t.claim2_atol_holds,
             t.claim2_approx,
