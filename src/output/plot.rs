@@ -1143,19 +1143,22 @@ impl Figure {
         (xa, ya): (&AxisMap, &AxisMap),
     ) -> Result<Occupancy, PlotError> {
         let (px_range, py_range) = chart.plotting_area().get_pixel_range();
-        let grid = PixelGrid::new(px_range.clone(), py_range.clone());
-        let mut occ = Occupancy::new(px_range, py_range);
-        let n_bar_series = self
-            .series
-            .iter()
-            .filter(|s| s.style == Style::Bars)
-            .count();
-        let bar_base = if self.log_y {
-            ya.lo
-        } else {
-            0f64.clamp(ya.lo, ya.hi)
+        let mut occ = Occupancy::new(px_range.clone(), py_range.clone());
+        let mut ctx = SeriesContext {
+            grid: PixelGrid::new(px_range, py_range),
+            bars: self
+                .series
+                .iter()
+                .filter(|s| s.style == Style::Bars)
+                .count(),
+            bar_index: 0,
+            bar_width: ext.bar_width,
+            bar_base: if self.log_y {
+                ya.lo
+            } else {
+                0f64.clamp(ya.lo, ya.hi)
+            },
         };
-        let mut bar_index = 0usize;
         for (i, s) in self.series.iter().enumerate() {
             let color = palette(s.color.unwrap_or(i));
             let pts: Vec<Option<(f64, f64)>> =
@@ -1164,87 +1167,142 @@ impl Figure {
                     .map(|(&x, &y)| Some((xa.map(x)?, ya.map(y)?)))
                     .collect();
             let mut labelled = false;
-            match s.style {
+            let mut draw = |chart: &mut Chart<'_, DB>, style: Style| match style {
                 Style::Line | Style::LineMarkers => {
-                    for run in finite_runs(&pts) {
-                        let run: Vec<(f64, f64)> = pts[run].iter().flatten().copied().collect();
-                        let px: Vec<(i32, i32)> =
-                            run.iter().map(|p| chart.backend_coord(p)).collect();
-                        let thinned = thin_line(&run, &px);
-                        let tp: Vec<(i32, i32)> =
-                            thinned.iter().map(|p| chart.backend_coord(p)).collect();
-                        tp.windows(2).for_each(|w| occ.mark_segment(w[0], w[1]));
-                        let a = chart
-                            .draw_series(LineSeries::new(thinned, color.stroke_width(2)))
-                            .map_err(render_err)?;
-                        attach_legend(a, s, color, &mut labelled);
-                    }
-                    if s.style == Style::LineMarkers {
-                        let a = chart
-                            .draw_series(
-                                pts.iter()
-                                    .flatten()
-                                    .map(|&p| Circle::new(p, 3, color.filled())),
-                            )
-                            .map_err(render_err)?;
-                        attach_legend(a, s, color, &mut labelled);
-                    }
+                    draw_lines(chart, &pts, s, color, &mut occ, &mut labelled)
                 }
-                Style::Markers => {
-                    for p in pts.iter().flatten() {
-                        occ.mark(chart.backend_coord(p));
-                    }
-                    let a = chart
-                        .draw_series(
-                            pts.iter()
-                                .flatten()
-                                .map(|&p| Circle::new(p, 3, color.filled())),
-                        )
-                        .map_err(render_err)?;
-                    attach_legend(a, s, color, &mut labelled);
-                }
-                Style::Dots => {
-                    // Sparse clouds (a short sweep) get bigger dots than dense diagrams.
-                    let mut g = grid.clone();
-                    let kept: Vec<(f64, f64)> = pts
-                        .iter()
-                        .flatten()
-                        .filter(|p| {
-                            let q = chart.backend_coord(p);
-                            g.first_visit(q) && {
-                                occ.mark(q);
-                                true
-                            }
-                        })
-                        .copied()
-                        .collect();
-                    let r = if kept.len() < 2000 { 2 } else { 1 };
-                    let a = chart
-                        .draw_series(kept.into_iter().map(|p| Circle::new(p, r, color.filled())))
-                        .map_err(render_err)?;
-                    attach_legend(a, s, color, &mut labelled);
-                }
-                Style::Bars => {
-                    let off =
-                        (bar_index as f64 - (n_bar_series as f64 - 1.0) / 2.0) * ext.bar_width;
-                    let hw = 0.5 * ext.bar_width;
-                    bar_index += 1;
-                    let rects: Vec<[(f64, f64); 2]> = pts
-                        .iter()
-                        .flatten()
-                        .map(|&(x, y)| [(x + off - hw, bar_base), (x + off + hw, y)])
-                        .collect();
-                    for r in &rects {
-                        occ.mark_rect(chart.backend_coord(&r[0]), chart.backend_coord(&r[1]));
-                    }
-                    let a = chart
-                        .draw_series(rects.into_iter().map(|r| Rectangle::new(r, color.filled())))
-                        .map_err(render_err)?;
-                    attach_legend(a, s, color, &mut labelled);
-                }
+                Style::Markers => draw_markers(chart, &pts, s, color, &mut occ, &mut labelled),
+                Style::Dots => draw_dots(
+                    chart,
+                    &pts,
+                    (s, color),
+                    &mut ctx.grid,
+                    &mut occ,
+                    &mut labelled,
+                ),
+                Style::Bars => ctx.draw_bars(chart, &pts, (s, color), &mut occ, &mut labelled),
+            };
+            draw(chart, s.style)?;
+            if s.style == Style::LineMarkers {
+                draw(chart, Style::Markers)?;
             }
         }
         Ok(occ)
+    }
+}
+
+/// What the series of one chart share while they are drawn: the pixel grid of dot clouds and
+/// the layout of grouped bars (chart coordinates).
+struct SeriesContext {
+    grid: PixelGrid,
+    bars: usize,
+    bar_index: usize,
+    bar_width: f64,
+    bar_base: f64,
+}
+
+fn draw_lines<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    pts: &[Option<(f64, f64)>],
+    s: &Series,
+    color: RGBColor,
+    occ: &mut Occupancy,
+    labelled: &mut bool,
+) -> Result<(), PlotError> {
+    for run in finite_runs(pts) {
+        let run: Vec<(f64, f64)> = pts[run].iter().flatten().copied().collect();
+        let px: Vec<(i32, i32)> = run.iter().map(|p| chart.backend_coord(p)).collect();
+        let thinned = thin_line(&run, &px);
+        let tp: Vec<(i32, i32)> = thinned.iter().map(|p| chart.backend_coord(p)).collect();
+        tp.windows(2).for_each(|w| occ.mark_segment(w[0], w[1]));
+        let a = chart
+            .draw_series(LineSeries::new(thinned, color.stroke_width(2)))
+            .map_err(render_err)?;
+        attach_legend(a, s, color, labelled);
+    }
+    Ok(())
+}
+
+fn draw_markers<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    pts: &[Option<(f64, f64)>],
+    s: &Series,
+    color: RGBColor,
+    occ: &mut Occupancy,
+    labelled: &mut bool,
+) -> Result<(), PlotError> {
+    for p in pts.iter().flatten() {
+        occ.mark(chart.backend_coord(p));
+    }
+    let a = chart
+        .draw_series(
+            pts.iter()
+                .flatten()
+                .map(|&p| Circle::new(p, 3, color.filled())),
+        )
+        .map_err(render_err)?;
+    attach_legend(a, s, color, labelled);
+    Ok(())
+}
+
+/// Dots thinned to one per pixel; sparse clouds (a short sweep) get bigger dots than dense
+/// diagrams.
+fn draw_dots<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    pts: &[Option<(f64, f64)>],
+    (s, color): (&Series, RGBColor),
+    grid: &mut PixelGrid,
+    occ: &mut Occupancy,
+    labelled: &mut bool,
+) -> Result<(), PlotError> {
+    let mut g = grid.clone();
+    let kept: Vec<(f64, f64)> = pts
+        .iter()
+        .flatten()
+        .filter(|p| {
+            let q = chart.backend_coord(p);
+            g.first_visit(q) && {
+                occ.mark(q);
+                true
+            }
+        })
+        .copied()
+        .collect();
+    let r = if kept.len() < 2000 { 2 } else { 1 };
+    let a = chart
+        .draw_series(kept.into_iter().map(|p| Circle::new(p, r, color.filled())))
+        .map_err(render_err)?;
+    attach_legend(a, s, color, labelled);
+    Ok(())
+}
+
+impl SeriesContext {
+    /// Vertical bars from the base, grouped side by side with the other bar series.
+    fn draw_bars<DB: DrawingBackend>(
+        &mut self,
+        chart: &mut Chart<'_, DB>,
+        pts: &[Option<(f64, f64)>],
+        (s, color): (&Series, RGBColor),
+        occ: &mut Occupancy,
+        labelled: &mut bool,
+    ) -> Result<(), PlotError> {
+        let off = (self.bar_index as f64 - (self.bars as f64 - 1.0) / 2.0) * self.bar_width;
+        let hw = 0.5 * self.bar_width;
+        self.bar_index += 1;
+        let base = self.bar_base;
+        let rects: Vec<[(f64, f64); 2]> = pts
+            .iter()
+            .flatten()
+            .map(|&(x, y)| [(x + off - hw, base), (x + off + hw, y)])
+            .collect();
+        for r in &rects {
+            occ.mark_rect(chart.backend_coord(&r[0]), chart.backend_coord(&r[1]));
+        }
+        let a = chart
+            .draw_series(rects.into_iter().map(|r| Rectangle::new(r, color.filled())))
+            .map_err(render_err)?;
+        attach_legend(a, s, color, labelled);
+        Ok(())
     }
 }
 
