@@ -194,78 +194,77 @@ pub(super) fn fig_spectrum(s: &StudyResult) -> Panels {
     for fam in &s.families {
         let i = fam.family.index();
         let fr = fam.rotation_frequency;
-        let rho = fam.levels.last().unwrap().spec.eccentricity;
-        let peak = fam
-            .spectra
-            .iter()
-            .flat_map(|sp| sp.amplitude.iter().skip(1))
-            .fold(0.0f64, |m, a| m.max(*a))
-            * UM;
-        let lo = peak * 1e-6;
-        let make = |title: String, f_hi: f64, f_lo: f64| {
-            let mut fig = Figure::new(title, "frequency f [Hz]", "DTE amplitude [µm]")
-                .with_log_y(true)
-                .with_x_range(f_lo, f_hi)
-                .with_y_range(lo, peak * 5.0)
-                .with_legend(Legend::Right);
-            // ρ_max first, so that the ρ = 0 line stays visible on top of it.
-            for (j, (sp, r)) in fam.spectra.iter().zip([0.0, rho]).enumerate().rev() {
-                let (f, a): (Vec<f64>, Vec<f64>) = sp
-                    .frequency
-                    .iter()
-                    .zip(&sp.amplitude)
-                    .skip(1)
-                    .filter(|(f, _)| **f >= f_lo && **f <= f_hi)
-                    .map(|(f, a)| (*f, (a * UM).max(lo)))
-                    .unzip();
-                fig = fig.with_series(Series::line(rho_label(fam.family, r), f, a).color(j));
-            }
-            let (hf, ha): (Vec<f64>, Vec<f64>) = fam
-                .lines
-                .iter()
-                .map(|l| (l.frequency, l.harmonic[1] * UM))
-                .filter(|p| p.0 <= f_hi)
-                .unzip();
-            fig = fig.with_series(Series::markers("mesh harmonics k·f_m", hf, ha).color(2));
-            let (sf, sa): (Vec<f64>, Vec<f64>) = fam
-                .lines
-                .iter()
-                .flat_map(|l| {
-                    [
-                        (l.frequency - fr, l.lower_sideband[1]),
-                        (l.frequency + fr, l.upper_sideband[1]),
-                    ]
-                })
-                .filter(|p| p.0 <= f_hi && p.0 >= f_lo && p.1 * UM > lo)
-                .map(|(f, a)| (f, a * UM))
-                .unzip();
-            fig.with_series(Series::markers(format!("sidebands k·f_m ± f_r{i}"), sf, sa).color(3))
-        };
         // Half a mesh frequency of headroom past the last marked harmonic.
         let f_top = fm * (fam.lines.len() as f64 + 0.5);
-        figs.push(make(
-            format!(
-                "{} eccentric: 0 – {} Hz",
-                fam_name(fam.family),
-                f_top.round()
-            ),
-            f_top,
-            0.0,
+        let name = fam_name(fam.family);
+        figs.push(spectrum_panel(
+            fam,
+            format!("{name} eccentric: 0 – {} Hz", f_top.round()),
+            (0.0, f_top),
         ));
-        figs.push(make(
-            format!(
-                "{} eccentric: zoom f_m ± 6 f_r{i} (f_r{i} = {:.2} Hz)",
-                fam_name(fam.family),
-                fr
-            ),
-            fm + 6.5 * fr,
-            fm - 6.5 * fr,
+        figs.push(spectrum_panel(
+            fam,
+            format!("{name} eccentric: zoom f_m ± 6 f_r{i} (f_r{i} = {fr:.2} Hz)"),
+            (fm - 6.5 * fr, fm + 6.5 * fr),
         ));
     }
     stacked(figs, 380).with_title(format!(
         "DTE amplitude spectra (one-sided, rectangular window, whole revolutions), case \"{}\"",
         s.case
     ))
+}
+
+/// One spectrum panel of `fam` over `f_lo..f_hi` [Hz]: the DTE spectra of ρ = 0 and ρ_max on
+/// a log axis six decades deep, the mesh harmonics and the sidebands k·f_m ± f_rot marked,
+/// the legend outside the data.
+fn spectrum_panel(fam: &FamilyResult, title: String, (f_lo, f_hi): (f64, f64)) -> Figure {
+    let i = fam.family.index();
+    let fr = fam.rotation_frequency;
+    let rho = fam.levels.last().unwrap().spec.eccentricity;
+    let peak = fam
+        .spectra
+        .iter()
+        .flat_map(|sp| sp.amplitude.iter().skip(1))
+        .fold(0.0f64, |m, a| m.max(*a))
+        * UM;
+    let lo = peak * 1e-6;
+    let mut fig = Figure::new(title, "frequency f [Hz]", "DTE amplitude [µm]")
+        .with_log_y(true)
+        .with_x_range(f_lo, f_hi)
+        .with_y_range(lo, peak * 5.0)
+        .with_legend(Legend::Right);
+    // ρ_max first, so that the ρ = 0 line stays visible on top of it.
+    for (j, (sp, r)) in fam.spectra.iter().zip([0.0, rho]).enumerate().rev() {
+        let (f, a): (Vec<f64>, Vec<f64>) = sp
+            .frequency
+            .iter()
+            .zip(&sp.amplitude)
+            .skip(1)
+            .filter(|(f, _)| **f >= f_lo && **f <= f_hi)
+            .map(|(f, a)| (*f, (a * UM).max(lo)))
+            .unzip();
+        fig = fig.with_series(Series::line(rho_label(fam.family, r), f, a).color(j));
+    }
+    let (hf, ha): (Vec<f64>, Vec<f64>) = fam
+        .lines
+        .iter()
+        .map(|l| (l.frequency, l.harmonic[1] * UM))
+        .filter(|p| p.0 <= f_hi)
+        .unzip();
+    fig = fig.with_series(Series::markers("mesh harmonics k·f_m", hf, ha).color(2));
+    let (sf, sa): (Vec<f64>, Vec<f64>) = fam
+        .lines
+        .iter()
+        .flat_map(|l| {
+            [
+                (l.frequency - fr, l.lower_sideband[1]),
+                (l.frequency + fr, l.upper_sideband[1]),
+            ]
+        })
+        .filter(|p| p.0 <= f_hi && p.0 >= f_lo && p.1 * UM > lo)
+        .map(|(f, a)| (f, a * UM))
+        .unzip();
+    fig.with_series(Series::markers(format!("sidebands k·f_m ± f_r{i}"), sf, sa).color(3))
 }
 
 /// The eccentric part δ_ρ − δ_0 for every non-zero level, per family.
