@@ -152,8 +152,23 @@ fn every_reference_points_inside_the_repository() {
         ["seed", "/"].concat(),
     ];
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The tracked files when git can list them (a clone), else every source-like file.
+    let listed = std::process::Command::new("git")
+        .args(["ls-files", "-z"])
+        .current_dir(root)
+        .output()
+        .ok()
+        .filter(|o| o.status.success() && !o.stdout.is_empty());
     let mut files = Vec::new();
-    tracked_files(root, &mut files);
+    match listed {
+        Some(o) => files.extend(
+            o.stdout
+                .split(|b| *b == 0)
+                .filter(|p| !p.is_empty())
+                .map(|p| root.join(String::from_utf8_lossy(p).as_ref())),
+        ),
+        None => tracked_files(root, &mut files),
+    }
     assert!(files.len() > 50, "{} files", files.len());
     let mut hits = Vec::new();
     for f in &files {
