@@ -108,7 +108,8 @@ pub(super) fn fig_phases(s: &StudyResult, fam: &FamilyResult, num: u32) -> Panel
             .color(0),
         )
         .with_series(Series::line(format!("ρ{i} = 0 (reference)"), vec![0.0, 360.0], flat).color(1))
-        .with_x_range(0.0, 360.0)
+        // 0–360° with a little room, so that the markers at 0° are not cut by the axis.
+        .with_x_range(-8.0, 368.0)
         .with_x_tick_step(60.0)
         .with_y_margin(0.15)
         .with_legend(Legend::Right)
