@@ -30,8 +30,11 @@
 //! on `[f64; 12]`, one crate's dense output returning a wrong final point) was not re-measured
 //! here. What was measured is the comparison with SciPy: see `bench/` and the README.
 
-mod dopri5;
+mod events;
+mod stepper;
+mod tableau;
 
+pub use stepper::{StepOutcome, Stepper};
 use thiserror::Error;
 
 /// Most guard functions a system can have active in one mode.
@@ -196,7 +199,8 @@ pub struct Options {
     pub max_step: f64,
 }
 
-/// Integrates `system` from `(t0, y0)` in `mode0` to `t_end`, feeding `observer`.
+/// Integrates `system` from `(t0, y0)` in `mode0` to `t_end`, feeding `observer`; adds the
+/// work done to `stats`. A [`Stepper`] stepped until [`StepOutcome::Done`].
 pub fn integrate<S, O, const N: usize>(
     system: &S,
     options: &Options,
@@ -214,11 +218,71 @@ where
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe {
-            dopri5::drive_avx2(system, options, t0, y0, mode0, t_end, observer, stats)
-        };
+        return unsafe { drive_avx2(system, options, t0, y0, mode0, t_end, observer, stats) };
     }
-    dopri5::drive(system, options, t0, y0, mode0, t_end, observer, stats)
+    drive(system, options, t0, y0, mode0, t_end, observer, stats)
+}
+
+/// [`drive`] compiled with AVX2 enabled: the state-vector arithmetic of the stages, the error
+/// estimate and the dense output (12 lanes = three 4-wide vectors) runs at twice the SSE2 width.
+/// [`Stepper::step`] and everything it calls on the hot path are `#[inline(always)]`, so they
+/// are compiled into this function. No fused multiply–add is enabled, so the results are
+/// bit-identical to [`drive`].
+///
+/// # Safety
+/// The CPU must support AVX2 (`is_x86_feature_detected!("avx2")`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn drive_avx2<S, O, const N: usize>(
+    system: &S,
+    options: &Options,
+    t0: f64,
+    y0: [f64; N],
+    mode0: S::Mode,
+    t_end: f64,
+    observer: &mut O,
+    stats: &mut Statistics,
+) -> Result<EndPoint<N, S::Mode>, IntegrationError>
+where
+    S: HybridSystem<N>,
+    O: Observer<N, S::Mode>,
+{
+    drive(system, options, t0, y0, mode0, t_end, observer, stats)
+}
+
+/// The loop of [`integrate`]: build a stepper, step it until [`StepOutcome::Done`].
+#[inline(always)]
+fn drive<S, O, const N: usize>(
+    system: &S,
+    options: &Options,
+    t0: f64,
+    y0: [f64; N],
+    mode0: S::Mode,
+    t_end: f64,
+    observer: &mut O,
+    stats: &mut Statistics,
+) -> Result<EndPoint<N, S::Mode>, IntegrationError>
+where
+    S: HybridSystem<N>,
+    O: Observer<N, S::Mode>,
+{
+    let mut stepper = match Stepper::new(system, options, t0, y0, mode0, t_end, observer) {
+        Ok(stepper) => stepper,
+        Err(e) => {
+            // The start was not finite: the one evaluation of the derivative there.
+            stats.rhs_evaluations += 1;
+            return Err(e);
+        }
+    };
+    let finished = loop {
+        match stepper.step(observer) {
+            Ok(StepOutcome::Done) => break Ok(()),
+            Ok(_) => {}
+            Err(e) => break Err(e),
+        }
+    };
+    stats.add(stepper.statistics());
+    finished.map(|()| stepper.end_point())
 }
 
 #[cfg(test)]
