@@ -37,8 +37,12 @@ mod tableau;
 pub use stepper::{StepOutcome, Stepper};
 use thiserror::Error;
 
-/// Most guard functions a system can have active in one mode.
-pub const MAX_GUARDS: usize = 4;
+/// Most guard functions a system can have active in one mode: a train of k ≤ 16 meshes has up
+/// to two contact guards and two angle-driven stiffness-switch guards per mesh. The guard
+/// buffers are allocated once per integration and only their first `n` entries (the count
+/// [`HybridSystem::guards`] returns) are written and read, so a larger limit costs nothing per
+/// step.
+pub const MAX_GUARDS: usize = 64;
 
 /// A system whose right-hand side is smooth inside each discrete mode.
 pub trait HybridSystem<const N: usize> {
