@@ -78,6 +78,26 @@ pub trait HybridSystem<const N: usize> {
 
     /// Absolute tolerance of each component (same units as the state).
     fn absolute_tolerance(&self, atol: f64) -> [f64; N];
+
+    /// How many components of the state are meaningful; the error norm is the RMS over these.
+    /// A system padded to a larger `N` (a train of meshes stored in a fixed-size array) keeps
+    /// its padding at zero with a zero derivative and a positive absolute tolerance: the norm
+    /// sums the weighted errors of all `N` components (the padding adds exactly 0) and divides
+    /// by `active_states()` instead of `N`, so it equals the norm of the unpadded system. The
+    /// default, `N`, is the plain RMS. Read once per integration.
+    fn active_states(&self) -> usize {
+        N
+    }
+
+    /// Cap on the magnitude each component's relative tolerance is applied to: the error
+    /// weight of component i is `atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i)` (and
+    /// `atol_i + rtol·min(|y_i|, cap_i)` in the first-step estimate). A rotation angle that
+    /// grows without bound in a run-up is then judged relative to at most, say, one revolution
+    /// rather than to its total. The default, infinity (a NaN is taken as infinity too), leaves
+    /// the weights unchanged. Read once per integration.
+    fn relative_scale_cap(&self) -> [f64; N] {
+        [f64::INFINITY; N]
+    }
 }
 
 /// Integration method and its step control.

@@ -62,22 +62,67 @@ pub enum StepOutcome {
 struct Tolerances<const N: usize> {
     rtol: f64,
     atol: [f64; N],
+    /// [`HybridSystem::relative_scale_cap`], NaN replaced by infinity.
+    cap: [f64; N],
+    /// [`HybridSystem::active_states`], the divisor of the mean square.
+    active: f64,
+}
+
+/// `min(scale, cap)` for a `scale` that is not NaN and a `cap` that is not NaN (one `minsd`).
+#[inline(always)]
+fn capped(scale: f64, cap: f64) -> f64 {
+    if scale < cap {
+        scale
+    } else {
+        cap
+    }
 }
 
 impl<const N: usize> Tolerances<N> {
-    /// RMS of the weighted error estimate.
+    fn new<S: HybridSystem<N>>(system: &S, rtol: f64, atol: f64) -> Self {
+        let active = system.active_states();
+        debug_assert!(
+            (1..=N).contains(&active),
+            "active_states() = {active}, N = {N}"
+        );
+        Self {
+            rtol,
+            atol: system.absolute_tolerance(atol),
+            cap: system
+                .relative_scale_cap()
+                .map(|c| if c.is_nan() { f64::INFINITY } else { c }),
+            active: active as f64,
+        }
+    }
+
+    /// Tolerances of a fixed-step method (never used).
+    fn none() -> Self {
+        Self {
+            rtol: 0.0,
+            atol: [0.0; N],
+            cap: [f64::INFINITY; N],
+            active: N as f64,
+        }
+    }
+
+    /// RMS over the active components of the weighted error estimate, with weights
+    /// `atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i)`. `y` is finite, so the scale is never
+    /// NaN while `y_new` is finite (and when it is not, the attempt is rejected whatever the
+    /// norm).
     #[inline(always)]
     fn error_norm(&self, err: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for i in 0..N {
-            let sk = self.atol[i] + self.rtol * y[i].abs().max(y_new[i].abs());
+            let scale = capped(y[i].abs().max(y_new[i].abs()), self.cap[i]);
+            let sk = self.atol[i] + self.rtol * scale;
             let r = err[i] / sk;
             sum += r * r;
         }
-        (sum / N as f64).sqrt()
+        (sum / self.active).sqrt()
     }
 
-    /// Hairer's starting-step estimate (one more evaluation of the right-hand side).
+    /// Hairer's starting-step estimate (one more evaluation of the right-hand side). Its sums
+    /// are not normalised (as in Hairer's HINIT), so zero padding leaves it unchanged as it is.
     fn initial_step<S: HybridSystem<N>>(
         &self,
         sys: &S,
@@ -88,11 +133,11 @@ impl<const N: usize> Tolerances<N> {
         max_step: f64,
         stats: &mut Statistics,
     ) -> f64 {
-        let (rtol, atol) = (self.rtol, &self.atol);
+        let (rtol, atol, cap) = (self.rtol, &self.atol, &self.cap);
         let mut dnf = 0.0;
         let mut dny = 0.0;
         for i in 0..N {
-            let sk = atol[i] + rtol * y[i].abs();
+            let sk = atol[i] + rtol * capped(y[i].abs(), cap[i]);
             dnf += (f[i] / sk).powi(2);
             dny += (y[i] / sk).powi(2);
         }
@@ -108,7 +153,7 @@ impl<const N: usize> Tolerances<N> {
         stats.rhs_evaluations += 1;
         let mut der2: f64 = 0.0;
         for i in 0..N {
-            let sk = atol[i] + rtol * y[i].abs();
+            let sk = atol[i] + rtol * capped(y[i].abs(), cap[i]);
             der2 += ((f1[i] - f[i]) / sk).powi(2);
         }
         let der2 = der2.sqrt() / h;
@@ -254,20 +299,8 @@ impl<'a, S: HybridSystem<N>, const N: usize> Stepper<'a, S, N> {
         };
         let max_step = options.max_step.min(t_end - t0).max(f64::MIN_POSITIVE);
         let (adaptive, tol) = match options.method {
-            Method::Dopri5 { rtol, atol } => (
-                true,
-                Tolerances {
-                    rtol,
-                    atol: system.absolute_tolerance(atol),
-                },
-            ),
-            _ => (
-                false,
-                Tolerances {
-                    rtol: 0.0,
-                    atol: [0.0; N],
-                },
-            ),
+            Method::Dopri5 { rtol, atol } => (true, Tolerances::new(system, rtol, atol)),
+            _ => (false, Tolerances::none()),
         };
         let h = match options.method {
             Method::Dopri5 { .. } => match options.first_step {
