@@ -78,6 +78,18 @@ fn capped(scale: f64, cap: f64) -> f64 {
     }
 }
 
+/// `f64::max(a, b)` for an `a` that is not NaN (one `maxsd`; `f64::max` adds a NaN fix-up for
+/// either operand). Here `a` is |y| of the current state; were it NaN, the trial state would be
+/// NaN too and rejected whatever its norm.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 impl<const N: usize> Tolerances<N> {
     fn new<S: HybridSystem<N>>(system: &S, rtol: f64, atol: f64) -> Self {
         let active = system.active_states();
@@ -113,7 +125,7 @@ impl<const N: usize> Tolerances<N> {
     fn error_norm(&self, err: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for i in 0..N {
-            let scale = capped(y[i].abs().max(y_new[i].abs()), self.cap[i]);
+            let scale = capped(larger(y[i].abs(), y_new[i].abs()), self.cap[i]);
             let sk = self.atol[i] + self.rtol * scale;
             let r = err[i] / sk;
             sum += r * r;
@@ -266,9 +278,16 @@ pub struct Stepper<'a, S: HybridSystem<N>, const N: usize> {
     guards: GuardScratch,
 }
 
+/// True when no component is infinite or NaN: `v − v` is 0 for a finite `v` and NaN otherwise,
+/// so the sum of the differences is 0 exactly when all are finite. Four independent partial
+/// sums and no early exit, so that the check (on every attempt) vectorises.
 #[inline(always)]
 fn is_finite<const N: usize>(y: &[f64; N]) -> bool {
-    y.iter().all(|v| v.is_finite())
+    let mut acc = [0.0f64; 4];
+    for (i, v) in y.iter().enumerate() {
+        acc[i % 4] += v - v;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
 impl<'a, S: HybridSystem<N>, const N: usize> Stepper<'a, S, N> {
@@ -585,8 +604,11 @@ fn deliver_samples<O: Observer<N, M>, M, const N: usize>(
     y_stop: &[f64; N],
     mode: &M,
 ) {
-    while observer.next_sample_time() <= t_stop {
+    loop {
         let ts = observer.next_sample_time();
+        if !(ts <= t_stop) {
+            break;
+        }
         let ys = if ts >= t_stop {
             *y_stop
         } else {
