@@ -282,6 +282,7 @@ pub struct Stepper<'a, S: HybridSystem<N>, const N: usize> {
 /// so the sum of the differences is 0 exactly when all are finite. Four independent partial
 /// sums and no early exit, so that the check (on every attempt) vectorises.
 #[inline(always)]
+#[allow(clippy::eq_op)]
 fn is_finite<const N: usize>(y: &[f64; N]) -> bool {
     let mut acc = [0.0f64; 4];
     for (i, v) in y.iter().enumerate() {
