@@ -311,6 +311,7 @@ where
 
 #[cfg(test)]
 mod tests {
+    use super::stepper::Tolerances;
     use super::*;
 
     /// y'' = −y from (1, 0) with a guard `c − y ≥ 0` just below the crest: the solution pokes
@@ -409,5 +410,427 @@ mod tests {
                 "crossing at {got}, expected {want}"
             );
         }
+    }
+
+    /// y'' = −y from (1, 0), so y = cos t: a known switch at t = 1 (the mode's end time; the
+    /// vector field is the same on both sides) and a guard y − 0.5 ≥ 0 that first crosses at
+    /// t = π/3 (then 0.5 − y ≥ 0, crossing back at 5π/3).
+    struct Oscillator {
+        affine: bool,
+    }
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    struct OscMode {
+        switched: bool,
+        below: bool,
+    }
+
+    impl HybridSystem<2> for Oscillator {
+        type Mode = OscMode;
+        fn derivatives(&self, _t: f64, y: &[f64; 2], _m: &OscMode, dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn mode_end_time(&self, m: &OscMode) -> f64 {
+            if m.switched {
+                f64::INFINITY
+            } else {
+                1.0
+            }
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; 2], m: &OscMode) -> OscMode {
+            OscMode {
+                switched: true,
+                ..*m
+            }
+        }
+        fn guards(&self, _t: f64, y: &[f64; 2], m: &OscMode, out: &mut [f64; MAX_GUARDS]) -> usize {
+            out[0] = if m.below { 0.5 - y[0] } else { y[0] - 0.5 };
+            1
+        }
+        fn guards_are_affine(&self, _m: &OscMode) -> bool {
+            self.affine
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; 2], m: &OscMode) -> OscMode {
+            OscMode {
+                below: !m.below,
+                ..*m
+            }
+        }
+        fn absolute_tolerance(&self, atol: f64) -> [f64; 2] {
+            [atol; 2]
+        }
+    }
+
+    /// Keeps the located events (time, guard, mode before, mode after) and the samples.
+    struct Recorder<M> {
+        next: f64,
+        every: f64,
+        samples: Vec<(f64, f64)>,
+        events: Vec<(f64, usize, M, M)>,
+    }
+
+    impl<M> Recorder<M> {
+        fn new(every: f64) -> Self {
+            Self {
+                next: 0.0,
+                every,
+                samples: Vec::new(),
+                events: Vec::new(),
+            }
+        }
+    }
+
+    impl<const N: usize, M: Copy> Observer<N, M> for Recorder<M> {
+        fn next_sample_time(&self) -> f64 {
+            self.next
+        }
+        fn sample(&mut self, t: f64, y: &[f64; N], _m: &M) {
+            self.samples.push((t, y[0]));
+            self.next += self.every;
+        }
+        fn event(&mut self, e: &Event<N>, before: &M, after: &M) {
+            self.events.push((e.time, e.guard, *before, *after));
+        }
+    }
+
+    fn dopri(rtol: f64, atol: f64) -> Options {
+        Options {
+            method: Method::Dopri5 { rtol, atol },
+            max_steps: 100_000,
+            first_step: None,
+            max_step: f64::INFINITY,
+        }
+    }
+
+    /// Steps `stepper` to the end; returns the outcomes other than `Accepted` and `Rejected`
+    /// and the number of those two.
+    fn run_outcomes<S: HybridSystem<2>, O: Observer<2, S::Mode>>(
+        stepper: &mut Stepper<'_, S, 2>,
+        observer: &mut O,
+    ) -> (Vec<StepOutcome>, usize, usize) {
+        let (mut outcomes, mut accepted, mut rejected) = (Vec::new(), 0, 0);
+        loop {
+            match stepper.step(observer).unwrap() {
+                StepOutcome::Accepted => accepted += 1,
+                StepOutcome::Rejected { error_norm } => {
+                    assert!(error_norm > 1.0, "rejected with norm {error_norm}");
+                    rejected += 1;
+                }
+                StepOutcome::Done => {
+                    outcomes.push(StepOutcome::Done);
+                    return (outcomes, accepted, rejected);
+                }
+                other => outcomes.push(other),
+            }
+        }
+    }
+
+    #[test]
+    fn stepper_lands_on_the_switch_locates_the_guard_and_ends_done() {
+        let crossing = std::f64::consts::FRAC_PI_3;
+        for affine in [true, false] {
+            let sys = Oscillator { affine };
+            let mode0 = OscMode {
+                switched: false,
+                below: false,
+            };
+            let mut rec = Recorder::new(0.25);
+            let options = dopri(1e-12, 1e-14);
+            let mut stepper =
+                Stepper::new(&sys, &options, 0.0, [1.0, 0.0], mode0, 2.0, &mut rec).unwrap();
+            assert_eq!(
+                rec.samples,
+                vec![(0.0, 1.0)],
+                "the sample at t0 is delivered by new()"
+            );
+            let (outcomes, accepted, _) = run_outcomes(&mut stepper, &mut rec);
+            assert_eq!(outcomes.len(), 3, "affine {affine}: {outcomes:?}");
+            assert_eq!(outcomes[0], StepOutcome::LandedOnSwitch { time: 1.0 });
+            match outcomes[1] {
+                StepOutcome::GuardCrossed { time, guard } => {
+                    assert_eq!(guard, 0);
+                    assert!(
+                        (time - crossing).abs() < 1e-9,
+                        "affine {affine}: crossing at {time}, expected π/3 = {crossing}"
+                    );
+                }
+                other => panic!("expected a guard crossing, got {other:?}"),
+            }
+            assert_eq!(outcomes[2], StepOutcome::Done);
+            assert_eq!(stepper.time(), 2.0);
+            assert_eq!(
+                *stepper.mode(),
+                OscMode {
+                    switched: true,
+                    below: true
+                }
+            );
+            assert!((stepper.state()[0] - 2f64.cos()).abs() < 1e-10);
+            assert_eq!(
+                stepper.step(&mut rec).unwrap(),
+                StepOutcome::Done,
+                "Done stays Done"
+            );
+
+            let stats = stepper.statistics();
+            // Landing on the switch and reaching the crossing are accepted steps too.
+            assert_eq!(stats.accepted_steps, accepted as u64 + 2);
+            assert_eq!((stats.switches_landed, stats.events_located), (1, 1));
+            // The observer saw the event with both modes, and every sample on the grid.
+            assert_eq!(rec.events.len(), 1);
+            let (t_ev, guard, before, after) = rec.events[0];
+            assert_eq!((guard, before.below, after.below), (0, false, true));
+            assert!(before.switched && after.switched && (t_ev - crossing).abs() < 1e-9);
+            assert_eq!(rec.samples.len(), 9);
+            for &(t, y) in &rec.samples {
+                assert!((y - t.cos()).abs() < 1e-10, "sample at {t}: {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn stepper_corrects_a_mode_that_does_not_fit_the_start() {
+        let sys = Oscillator { affine: true };
+        let wrong = OscMode {
+            switched: false,
+            below: true,
+        };
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let options = dopri(1e-8, 1e-10);
+        let mut stepper =
+            Stepper::new(&sys, &options, 0.0, [1.0, 0.0], wrong, 0.5, &mut rec).unwrap();
+        assert_eq!(
+            stepper.step(&mut rec).unwrap(),
+            StepOutcome::ModeCorrected {
+                time: 0.0,
+                guard: 0
+            }
+        );
+        assert!(!stepper.mode().below);
+        assert!(rec.events.is_empty(), "a correction is not a located event");
+    }
+
+    #[test]
+    fn fixed_step_rk4_lands_exactly_on_the_switch() {
+        let sys = Oscillator { affine: true };
+        let mode0 = OscMode {
+            switched: false,
+            below: false,
+        };
+        let options = Options {
+            method: Method::Rk4 { h: 0.03 },
+            ..dopri(0.0, 0.0)
+        };
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let mut stepper =
+            Stepper::new(&sys, &options, 0.0, [1.0, 0.0], mode0, 2.0, &mut rec).unwrap();
+        let (outcomes, accepted, rejected) = run_outcomes(&mut stepper, &mut rec);
+        assert_eq!(rejected, 0);
+        assert_eq!(outcomes[0], StepOutcome::LandedOnSwitch { time: 1.0 });
+        assert!(
+            matches!(outcomes[1], StepOutcome::GuardCrossed { time, .. } if (time - std::f64::consts::FRAC_PI_3).abs() < 1e-6)
+        );
+        assert_eq!(outcomes[2], StepOutcome::Done);
+        // `Accepted`: 33 whole steps before the switch (the one cut to land on t = 1 is the
+        // `LandedOnSwitch`), one after it (the step cut at the crossing, t = 1.047, is the
+        // `GuardCrossed`), then 31 whole steps and the one cut to land on t = 2.
+        assert_eq!(accepted, 33 + 1 + 31 + 1);
+        assert_eq!(stepper.statistics().accepted_steps, 68);
+        assert_eq!(stepper.step_size(), 0.03);
+    }
+
+    /// The oscillator with its state padded with zeros to `N` components; `ACTIVE` is what
+    /// `active_states` reports.
+    struct Padded<const ACTIVE: usize>;
+
+    impl<const N: usize, const ACTIVE: usize> HybridSystem<N> for Padded<ACTIVE> {
+        type Mode = ();
+        fn derivatives(&self, _t: f64, y: &[f64; N], _m: &(), dy: &mut [f64; N]) {
+            *dy = [0.0; N];
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn mode_end_time(&self, _m: &()) -> f64 {
+            f64::INFINITY
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; N], _m: &()) {}
+        fn guards(&self, _t: f64, _y: &[f64; N], _m: &(), _out: &mut [f64; MAX_GUARDS]) -> usize {
+            0
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; N], _m: &()) {}
+        fn absolute_tolerance(&self, atol: f64) -> [f64; N] {
+            [atol; N]
+        }
+        fn active_states(&self) -> usize {
+            ACTIVE
+        }
+    }
+
+    fn run_padded<const N: usize, const ACTIVE: usize>() -> (Statistics, EndPoint<N, ()>) {
+        let mut y0 = [0.0; N];
+        y0[0] = 1.0;
+        let mut stats = Statistics::default();
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let end = integrate(
+            &Padded::<ACTIVE>,
+            &dopri(1e-7, 1e-9),
+            0.0,
+            y0,
+            (),
+            20.0,
+            &mut rec,
+            &mut stats,
+        )
+        .unwrap();
+        (stats, end)
+    }
+
+    #[test]
+    fn zero_padding_with_active_states_gives_the_unpadded_integration() {
+        let (stats2, end2) = run_padded::<2, 2>();
+        let (stats4, end4) = run_padded::<4, 2>();
+        assert_eq!(stats2, stats4);
+        assert_eq!(end2.time, end4.time);
+        assert_eq!(end2.next_step.to_bits(), end4.next_step.to_bits());
+        assert_eq!(end2.state[0].to_bits(), end4.state[0].to_bits());
+        assert_eq!(end2.state[1].to_bits(), end4.state[1].to_bits());
+        assert_eq!(&end4.state[2..], &[0.0, 0.0]);
+        // Dividing by N = 4 instead would halve the mean square and lengthen the steps.
+        let (stats44, _) = run_padded::<4, 4>();
+        assert!(
+            stats44.accepted_steps < stats4.accepted_steps,
+            "{stats44:?} vs {stats4:?}"
+        );
+    }
+
+    /// A run-up: θ' = ω, ω' = a(1 + ½ sin θ), so θ grows without bound; `cap` is returned by
+    /// `relative_scale_cap`.
+    struct RunUp {
+        cap: [f64; 2],
+    }
+
+    impl HybridSystem<2> for RunUp {
+        type Mode = ();
+        fn derivatives(&self, _t: f64, y: &[f64; 2], _m: &(), dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = 100.0 * (1.0 + 0.5 * y[0].sin());
+        }
+        fn mode_end_time(&self, _m: &()) -> f64 {
+            f64::INFINITY
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; 2], _m: &()) {}
+        fn guards(&self, _t: f64, _y: &[f64; 2], _m: &(), _out: &mut [f64; MAX_GUARDS]) -> usize {
+            0
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; 2], _m: &()) {}
+        fn absolute_tolerance(&self, atol: f64) -> [f64; 2] {
+            [atol; 2]
+        }
+        fn relative_scale_cap(&self) -> [f64; 2] {
+            self.cap
+        }
+    }
+
+    #[test]
+    fn relative_scale_cap_bounds_the_error_weight() {
+        // The weight formula: atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i).
+        let sys = RunUp {
+            cap: [1.0, f64::NAN],
+        };
+        let tol = Tolerances::new(&sys, 1e-3, 1e-6);
+        let (y, y_new) = ([-400.0, 300.0], [500.0, -200.0]);
+        let norm = tol.error_norm(&[1e-3, 1e-3], &y, &y_new);
+        let rms = |w: [f64; 2]| {
+            let r = [1e-3 / w[0], 1e-3 / w[1]];
+            ((r[0] * r[0] + r[1] * r[1]) / 2.0).sqrt()
+        };
+        let expected = rms([1e-6 + 1e-3 * 1.0, 1e-6 + 1e-3 * 300.0]); // a NaN cap is no cap
+        assert_eq!(norm, expected);
+        let uncapped = Tolerances::new(
+            &RunUp {
+                cap: [f64::INFINITY; 2],
+            },
+            1e-3,
+            1e-6,
+        );
+        let expected = rms([1e-6 + 1e-3 * 500.0, 1e-6 + 1e-3 * 300.0]);
+        assert_eq!(uncapped.error_norm(&[1e-3, 1e-3], &y, &y_new), expected);
+    }
+
+    #[test]
+    fn capped_relative_scale_keeps_a_growing_angle_accurate() {
+        let run = |cap: [f64; 2], rtol: f64| {
+            let mut stats = Statistics::default();
+            let mut rec = Recorder::new(f64::INFINITY);
+            rec.next = f64::INFINITY;
+            let end = integrate(
+                &RunUp { cap },
+                &dopri(rtol, 1e-9),
+                0.0,
+                [0.0, 0.0],
+                (),
+                3.0,
+                &mut rec,
+                &mut stats,
+            )
+            .unwrap();
+            (stats.accepted_steps, end.state[0])
+        };
+        let (_, reference) = run([1.0; 2], 1e-13);
+        let (steps_free, theta_free) = run([f64::INFINITY; 2], 1e-6);
+        let (steps_capped, theta_capped) = run([1.0; 2], 1e-6);
+        assert!(reference > 400.0, "θ(3) = {reference}: not a run-up");
+        let (err_free, err_capped) = (
+            (theta_free - reference).abs(),
+            (theta_capped - reference).abs(),
+        );
+        assert!(
+            steps_capped > steps_free,
+            "{steps_capped} vs {steps_free} steps"
+        );
+        // Measured: 253 → 692 steps, θ error 1.6e-4 → 3.0e-7 rad.
+        assert!(
+            err_capped < 1e-2 * err_free,
+            "θ error {err_capped:e} capped vs {err_free:e} uncapped"
+        );
+    }
+
+    #[test]
+    fn portable_and_avx2_loops_agree_bit_for_bit() {
+        let sys = Crest { level: 0.999 };
+        let options = Options {
+            method: Method::Dopri5 {
+                rtol: 1e-6,
+                atol: 1e-9,
+            },
+            max_steps: 100_000,
+            first_step: None,
+            max_step: f64::INFINITY,
+        };
+        let run = |portable: bool| {
+            let mut events = Events(Vec::new());
+            let mut stats = Statistics::default();
+            let (t0, y0) = (-0.5f64, [0.5f64.cos(), 0.5f64.sin()]);
+            let end = if portable {
+                drive(&sys, &options, t0, y0, 0u8, 20.0, &mut events, &mut stats)
+            } else {
+                integrate(&sys, &options, t0, y0, 0u8, 20.0, &mut events, &mut stats)
+            }
+            .unwrap();
+            let bits: Vec<u64> = events.0.iter().map(|t| t.to_bits()).collect();
+            (
+                stats,
+                bits,
+                end.state.map(f64::to_bits),
+                end.next_step.to_bits(),
+            )
+        };
+        let portable = run(true);
+        assert!(portable.1.len() >= 4, "too few crossings to compare");
+        assert_eq!(portable, run(false));
     }
 }

@@ -59,7 +59,7 @@ pub enum StepOutcome {
 }
 
 /// Tolerances of an adaptive integration, fixed when the stepper is built.
-struct Tolerances<const N: usize> {
+pub(super) struct Tolerances<const N: usize> {
     rtol: f64,
     atol: [f64; N],
     /// [`HybridSystem::relative_scale_cap`], NaN replaced by infinity.
@@ -91,7 +91,7 @@ fn larger(a: f64, b: f64) -> f64 {
 }
 
 impl<const N: usize> Tolerances<N> {
-    fn new<S: HybridSystem<N>>(system: &S, rtol: f64, atol: f64) -> Self {
+    pub(super) fn new<S: HybridSystem<N>>(system: &S, rtol: f64, atol: f64) -> Self {
         let active = system.active_states();
         debug_assert!(
             (1..=N).contains(&active),
@@ -122,7 +122,7 @@ impl<const N: usize> Tolerances<N> {
     /// NaN while `y_new` is finite (and when it is not, the attempt is rejected whatever the
     /// norm).
     #[inline(always)]
-    fn error_norm(&self, err: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
+    pub(super) fn error_norm(&self, err: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for i in 0..N {
             let scale = capped(larger(y[i].abs(), y_new[i].abs()), self.cap[i]);
