@@ -22,6 +22,55 @@
 //! PI step-size control as in Hairer's DOPRI5), the same tableau at a fixed step (for
 //! convergence studies), and classical RK4 at a fixed step with cubic Hermite dense output.
 //!
+//! # Stepper and driver
+//!
+//! A [`Stepper`] holds the whole state of one integration: time, state, the FSAL derivative,
+//! mode, step size, the PI controller's memory and the [`Statistics`]. [`Stepper::step`] takes
+//! **one attempt** and says what happened, as a [`StepOutcome`] (the stop-reason loop of
+//! diffsol's `OdeSolverStopReason`):
+//!
+//! * `Accepted`: a step in the current mode was accepted and the stepper moved to its end;
+//! * `Rejected { error_norm }`: the error test failed (or the trial state was not finite); the
+//!   step size was reduced and the stepper did not move;
+//! * `LandedOnSwitch { time }`: the stepper reached the known switch instant `time` (a step
+//!   shortened to end exactly on it) and the mode changed there;
+//! * `GuardCrossed { time, guard }`: a guard crossing was located inside the accepted step; the
+//!   stepper moved to it and the mode changed there;
+//! * `ModeCorrected { time, guard }`: a guard was already negative at the step start (a mode
+//!   handed in that does not fit the state); the mode changed without a step;
+//! * `Done`: the end time is reached (and stays reached).
+//!
+//! Inside `step` the samples due in an accepted step go to the [`Observer`] from the step's
+//! dense output (up to the crossing, when there is one) and a located crossing goes to
+//! [`Observer::event`]; `max_steps`, a step size below the resolution of time and a non-finite
+//! state are errors. [`integrate`] is the thin loop around it: build a stepper, call `step`
+//! until `Done`, add the statistics, return the [`EndPoint`]. That loop is compiled twice, as is
+//! and, chosen at run time, with AVX2 enabled (no FMA, so the results are bit-identical); `step`
+//! and its helpers are `#[inline(always)]` so that the whole hot path is in the AVX2 copy.
+//!
+//! The code: `tableau.rs` (the Dormand–Prince and RK4 tableaux, the stage functions, the dense
+//! output), `events.rs` (the crossing-free bound for affine guards, the interior checks, the
+//! Illinois root location), `stepper.rs` (the stepper, its step-size control and error norm).
+//!
+//! **Scratch ownership.** As with RustFFT's caller-owned scratch, everything a step writes
+//! besides the state lives in the stepper and is allocated once, when it is built: the stage
+//! vectors, the trial state and derivative, the error estimate, the dense-output coefficients,
+//! and the guard buffers (values at the step start, two buffers the interior checks use in
+//! turn, the Illinois evaluations, and the five evaluations of the affine bound). None is
+//! cleared or copied whole per step. The guard buffers are `[f64; MAX_GUARDS]`, but only the
+//! first `n` entries, `n` being what [`HybridSystem::guards`] returns, are ever written or read,
+//! so the cost of a step scales with the guards its mode has, not with [`MAX_GUARDS`].
+//!
+//! **Error norm.** The weight of component i is `atol_i + rtol·min(max(|y_i|, |y_new_i|),
+//! cap_i)` and the norm is `sqrt(Σ_i (err_i / w_i)² / active_states())`, the sum over all `N`
+//! components. [`HybridSystem::absolute_tolerance`], [`HybridSystem::relative_scale_cap`]
+//! (default: no cap) and [`HybridSystem::active_states`] (default: `N`) are read once per
+//! integration. A cap keeps a component that grows without bound (a rotation angle in a
+//! run-up) from loosening its own tolerance; `active_states` lets a system padded with zeros
+//! to a larger `N` (a train of meshes in a fixed-size array) get the norm of the unpadded one.
+//! Hairer's first-step estimate uses the same weights (with |y_i|); its sums are not normalised
+//! (as in Hairer's HINIT), so zero padding does not change it either.
+//!
 //! Why hand-written: the state is a `[f64; N]` on the stack, the right-hand side is
 //! monomorphised into the stages, and no step straddles a discontinuity. The Rust ODE crates we
 //! looked at either step across discontinuities (no stop-time list), offer event detection only
