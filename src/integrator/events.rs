@@ -21,10 +21,11 @@ const GUARD_CHECKS_FINE: [f64; 16] = [
 
 /// The guard values of one step, allocated once per integration.
 pub(super) struct GuardScratch {
-    /// At the step start (written by the stepper).
+    /// At the step start (written by the stepper); the interior checks reuse it afterwards.
     pub(super) start: [f64; MAX_GUARDS],
-    /// Interior checks, used in turn: one holds the current point, the other the previous.
-    check: [[f64; MAX_GUARDS]; 2],
+    /// The other buffer of the interior checks: they alternate between `start` and this one,
+    /// one holding the current point and the other the previous.
+    check: [f64; MAX_GUARDS],
     /// Evaluations inside the Illinois iteration.
     root: [f64; MAX_GUARDS],
     /// The affine bound: at the step end, at the zero state and at r2, r3, r4.
@@ -37,7 +38,7 @@ impl GuardScratch {
     pub(super) fn new() -> Self {
         Self {
             start: [0.0; MAX_GUARDS],
-            check: [[0.0; MAX_GUARDS]; 2],
+            check: [0.0; MAX_GUARDS],
             root: [0.0; MAX_GUARDS],
             end: [0.0; MAX_GUARDS],
             zero: [0.0; MAX_GUARDS],
@@ -76,7 +77,7 @@ impl GuardScratch {
     /// The earliest crossing of the first `n` guards in the step, as (guard, θ): the guards are
     /// checked for a sign change at 16 points (`fine`, for affine guards the bound could not
     /// clear) or 4, and the earliest root in the first interval with a change is located.
-    /// `start` must hold the guards at the step start.
+    /// `start` must hold the guards at the step start; it is overwritten.
     #[inline(always)]
     pub(super) fn find_crossing<S: HybridSystem<N>, const N: usize>(
         &mut self,
@@ -98,22 +99,17 @@ impl GuardScratch {
             root: buf,
             ..
         } = self;
+        // The previous point starts as the step start; the buffers swap roles after each
+        // check (swapping the references, not the values).
+        let (mut before, mut now) = (start, check);
         let mut theta_prev = 0.0;
-        let mut cur = 0;
         for &theta in checks {
             if theta == 1.0 {
-                sys.guards(span.t_new, &st.y_new, mode, &mut check[cur]);
+                sys.guards(span.t_new, &st.y_new, mode, now);
             } else {
                 let yc = st.dense.eval(theta);
-                sys.guards(span.t + theta * span.h, &yc, mode, &mut check[cur]);
+                sys.guards(span.t + theta * span.h, &yc, mode, now);
             }
-            let now = &check[cur];
-            // The previous point: the step start at the first check (all checks are > 0).
-            let before = if theta_prev == 0.0 {
-                &*start
-            } else {
-                &check[cur ^ 1]
-            };
             let mut best: Option<(usize, f64)> = None;
             for which in 0..n {
                 if now[which] < 0.0 {
@@ -128,7 +124,7 @@ impl GuardScratch {
                 return best;
             }
             theta_prev = theta;
-            cur ^= 1;
+            std::mem::swap(&mut before, &mut now);
         }
         None
     }
@@ -137,6 +133,10 @@ impl GuardScratch {
 /// Earliest root in `(a, b]` of guard `which`, with `g(a) ≥ 0 > g(b)`, by the Illinois method
 /// on the dense output (`buf` receives the guard evaluations). Returns the right end of the
 /// final bracket: the first point known to be in the new mode.
+///
+/// Not inlined: it runs only in the rare check interval with a sign change, and inlined into
+/// the check loop it made the compiler reload the dense coefficients on every check.
+#[inline(never)]
 fn locate_root<S: HybridSystem<N>, const N: usize>(
     sys: &S,
     dense: &Dense<N>,

@@ -55,11 +55,12 @@
 //! **Scratch ownership.** As with RustFFT's caller-owned scratch, everything a step writes
 //! besides the state lives in the stepper and is allocated once, when it is built: the stage
 //! vectors, the trial state and derivative, the error estimate, the dense-output coefficients,
-//! and the guard buffers (values at the step start, two buffers the interior checks use in
-//! turn, the Illinois evaluations, and the five evaluations of the affine bound). None is
-//! cleared or copied whole per step. The guard buffers are `[f64; MAX_GUARDS]`, but only the
-//! first `n` entries, `n` being what [`HybridSystem::guards`] returns, are ever written or read,
-//! so the cost of a step scales with the guards its mode has, not with [`MAX_GUARDS`].
+//! and the guard buffers (the values at the step start, which the interior checks then reuse
+//! in turn with one more buffer, swapping references; the Illinois evaluations; the five
+//! evaluations of the affine bound). None is cleared or copied whole per step. The guard
+//! buffers are `[f64; MAX_GUARDS]`, but only the first `n` entries, `n` being what
+//! [`HybridSystem::guards`] returns, are ever written or read, so the cost of a step scales
+//! with the guards its mode has, not with [`MAX_GUARDS`].
 //!
 //! **Error norm.** The weight of component i is `atol_i + rtol·min(max(|y_i|, |y_new_i|),
 //! cap_i)` and the norm is `sqrt(Σ_i (err_i / w_i)² / active_states())`, the sum over all `N`

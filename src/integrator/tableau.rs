@@ -59,7 +59,7 @@ pub(super) struct Dense<const N: usize> {
 }
 
 impl<const N: usize> Dense<N> {
-    #[inline]
+    #[inline(always)]
     pub(super) fn eval(&self, theta: f64) -> [f64; N] {
         let t1 = 1.0 - theta;
         let mut out = [0.0; N];
