@@ -1,5 +1,5 @@
 //! One run of a drivetrain: initial state, transient, and the kept window sampled on the
-//! output grid (docs/model.md §5, docs/drivetrain.md §3).
+//! output grid (docs/model.md §7, docs/drivetrain.md §3).
 //!
 //! The output grid is `t_k = t_window + k·T_m/N` for `k = 0 … round(duration·N/T_m) − 1`,
 //! where `t_window = t0 + transient` and T_m is the nominal mesh period of the grid mesh. The

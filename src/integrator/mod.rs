@@ -22,6 +22,56 @@
 //! PI step-size control as in Hairer's DOPRI5), the same tableau at a fixed step (for
 //! convergence studies), and classical RK4 at a fixed step with cubic Hermite dense output.
 //!
+//! # Stepper and driver
+//!
+//! A [`Stepper`] holds the whole state of one integration: time, state, the FSAL derivative,
+//! mode, step size, the PI controller's memory and the [`Statistics`]. [`Stepper::step`] takes
+//! **one attempt** and says what happened, as a [`StepOutcome`] (the stop-reason loop of
+//! diffsol's `OdeSolverStopReason`):
+//!
+//! * `Accepted`: a step in the current mode was accepted and the stepper moved to its end;
+//! * `Rejected { error_norm }`: the error test failed (or the trial state was not finite); the
+//!   step size was reduced and the stepper did not move;
+//! * `LandedOnSwitch { time }`: the stepper reached the known switch instant `time` (a step
+//!   shortened to end exactly on it) and the mode changed there;
+//! * `GuardCrossed { time, guard }`: a guard crossing was located inside the accepted step; the
+//!   stepper moved to it and the mode changed there;
+//! * `ModeCorrected { time, guard }`: a guard was already negative at the step start (a mode
+//!   handed in that does not fit the state); the mode changed without a step;
+//! * `Done`: the end time is reached (and stays reached).
+//!
+//! Inside `step` the samples due in an accepted step go to the [`Observer`] from the step's
+//! dense output (up to the crossing, when there is one) and a located crossing goes to
+//! [`Observer::event`]; `max_steps`, a step size below the resolution of time and a non-finite
+//! state are errors. [`integrate`] is the thin loop around it: build a stepper, call `step`
+//! until `Done`, add the statistics, return the [`EndPoint`]. That loop is compiled twice, as is
+//! and, chosen at run time, with AVX2 enabled (no FMA, so the results are bit-identical); `step`
+//! and its helpers are `#[inline(always)]` so that the whole hot path is in the AVX2 copy.
+//!
+//! The code: `tableau.rs` (the Dormand–Prince and RK4 tableaux, the stage functions, the dense
+//! output), `events.rs` (the crossing-free bound for affine guards, the interior checks, the
+//! Illinois root location), `stepper.rs` (the stepper, its step-size control and error norm).
+//!
+//! **Scratch ownership.** As with RustFFT's caller-owned scratch, everything a step writes
+//! besides the state lives in the stepper and is allocated once, when it is built: the stage
+//! vectors, the trial state and derivative, the error estimate, the dense-output coefficients,
+//! and the guard buffers (the values at the step start, which the interior checks then reuse
+//! in turn with one more buffer, swapping references; the Illinois evaluations; the five
+//! evaluations of the affine bound). None is cleared or copied whole per step. The guard
+//! buffers are `[f64; MAX_GUARDS]`, but only the first `n` entries, `n` being what
+//! [`HybridSystem::guards`] returns, are ever written or read, so the cost of a step scales
+//! with the guards its mode has, not with [`MAX_GUARDS`].
+//!
+//! **Error norm.** The weight of component i is `atol_i + rtol·min(max(|y_i|, |y_new_i|),
+//! cap_i)` and the norm is `sqrt(Σ_i (err_i / w_i)² / active_states())`, the sum over all `N`
+//! components. [`HybridSystem::absolute_tolerance`], [`HybridSystem::relative_scale_cap`]
+//! (default: no cap) and [`HybridSystem::active_states`] (default: `N`) are read once per
+//! integration. A cap keeps a component that grows without bound (a rotation angle in a
+//! run-up) from loosening its own tolerance; `active_states` lets a system padded with zeros
+//! to a larger `N` (a train of meshes in a fixed-size array) get the norm of the unpadded one.
+//! Hairer's first-step estimate uses the same weights (with |y_i|); its sums are not normalised
+//! (as in Hairer's HINIT), so zero padding does not change it either.
+//!
 //! Why hand-written: the state is a `[f64; N]` on the stack, the right-hand side is
 //! monomorphised into the stages, and no step straddles a discontinuity. The Rust ODE crates we
 //! looked at either step across discontinuities (no stop-time list), offer event detection only
@@ -30,12 +80,19 @@
 //! on `[f64; 12]`, one crate's dense output returning a wrong final point) was not re-measured
 //! here. What was measured is the comparison with SciPy: see `bench/` and the README.
 
-mod dopri5;
+mod events;
+mod stepper;
+mod tableau;
 
+pub use stepper::{StepOutcome, Stepper};
 use thiserror::Error;
 
-/// Most guard functions a system can have active in one mode.
-pub const MAX_GUARDS: usize = 4;
+/// Most guard functions a system can have active in one mode: a train of k ≤ 16 meshes has up
+/// to two contact guards and two angle-driven stiffness-switch guards per mesh. The guard
+/// buffers are allocated once per integration and only their first `n` entries (the count
+/// [`HybridSystem::guards`] returns) are written and read, so a larger limit costs nothing per
+/// step.
+pub const MAX_GUARDS: usize = 64;
 
 /// A system whose right-hand side is smooth inside each discrete mode.
 pub trait HybridSystem<const N: usize> {
@@ -72,13 +129,22 @@ pub trait HybridSystem<const N: usize> {
     /// Absolute tolerance of each component (same units as the state).
     fn absolute_tolerance(&self, atol: f64) -> [f64; N];
 
-    /// Number of states that count in the error norm (the rest is zero padding).
+    /// How many components of the state are meaningful; the error norm is the RMS over these.
+    /// A system padded to a larger `N` (a train of meshes stored in a fixed-size array) keeps
+    /// its padding at zero with a zero derivative and a positive absolute tolerance: the norm
+    /// sums the weighted errors of all `N` components (the padding adds exactly 0) and divides
+    /// by `active_states()` instead of `N`, so it equals the norm of the unpadded system. The
+    /// default, `N`, is the plain RMS. Read once per integration.
     fn active_states(&self) -> usize {
         N
     }
 
-    /// Cap on the magnitude a component's relative tolerance is taken of: the error weight is
-    /// `atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i)`.
+    /// Cap on the magnitude each component's relative tolerance is applied to: the error
+    /// weight of component i is `atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i)` (and
+    /// `atol_i + rtol·min(|y_i|, cap_i)` in the first-step estimate). A rotation angle that
+    /// grows without bound in a run-up is then judged relative to at most, say, one revolution
+    /// rather than to its total. The default, infinity (a NaN is taken as infinity too), leaves
+    /// the weights unchanged. Read once per integration.
     fn relative_scale_cap(&self) -> [f64; N] {
         [f64::INFINITY; N]
     }
@@ -207,7 +273,8 @@ pub struct Options {
     pub max_step: f64,
 }
 
-/// Integrates `system` from `(t0, y0)` in `mode0` to `t_end`, feeding `observer`.
+/// Integrates `system` from `(t0, y0)` in `mode0` to `t_end`, feeding `observer`; adds the
+/// work done to `stats`. A [`Stepper`] stepped until [`StepOutcome::Done`].
 pub fn integrate<S, O, const N: usize>(
     system: &S,
     options: &Options,
@@ -225,15 +292,76 @@ where
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe {
-            dopri5::drive_avx2(system, options, t0, y0, mode0, t_end, observer, stats)
-        };
+        return unsafe { drive_avx2(system, options, t0, y0, mode0, t_end, observer, stats) };
     }
-    dopri5::drive(system, options, t0, y0, mode0, t_end, observer, stats)
+    drive(system, options, t0, y0, mode0, t_end, observer, stats)
+}
+
+/// [`drive`] compiled with AVX2 enabled: the state-vector arithmetic of the stages, the error
+/// estimate and the dense output (12 lanes = three 4-wide vectors) runs at twice the SSE2 width.
+/// [`Stepper::step`] and everything it calls on the hot path are `#[inline(always)]`, so they
+/// are compiled into this function. No fused multiply–add is enabled, so the results are
+/// bit-identical to [`drive`].
+///
+/// # Safety
+/// The CPU must support AVX2 (`is_x86_feature_detected!("avx2")`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn drive_avx2<S, O, const N: usize>(
+    system: &S,
+    options: &Options,
+    t0: f64,
+    y0: [f64; N],
+    mode0: S::Mode,
+    t_end: f64,
+    observer: &mut O,
+    stats: &mut Statistics,
+) -> Result<EndPoint<N, S::Mode>, IntegrationError>
+where
+    S: HybridSystem<N>,
+    O: Observer<N, S::Mode>,
+{
+    drive(system, options, t0, y0, mode0, t_end, observer, stats)
+}
+
+/// The loop of [`integrate`]: build a stepper, step it until [`StepOutcome::Done`].
+#[inline(always)]
+fn drive<S, O, const N: usize>(
+    system: &S,
+    options: &Options,
+    t0: f64,
+    y0: [f64; N],
+    mode0: S::Mode,
+    t_end: f64,
+    observer: &mut O,
+    stats: &mut Statistics,
+) -> Result<EndPoint<N, S::Mode>, IntegrationError>
+where
+    S: HybridSystem<N>,
+    O: Observer<N, S::Mode>,
+{
+    let mut stepper = match Stepper::new(system, options, t0, y0, mode0, t_end, observer) {
+        Ok(stepper) => stepper,
+        Err(e) => {
+            // The start was not finite: the one evaluation of the derivative there.
+            stats.rhs_evaluations += 1;
+            return Err(e);
+        }
+    };
+    let finished = loop {
+        match stepper.step(observer) {
+            Ok(StepOutcome::Done) => break Ok(()),
+            Ok(_) => {}
+            Err(e) => break Err(e),
+        }
+    };
+    stats.add(stepper.statistics());
+    finished.map(|()| stepper.end_point())
 }
 
 #[cfg(test)]
 mod tests {
+    use super::stepper::Tolerances;
     use super::*;
 
     /// y'' = −y from (1, 0) with a guard `c − y ≥ 0` just below the crest: the solution pokes
@@ -332,5 +460,427 @@ mod tests {
                 "crossing at {got}, expected {want}"
             );
         }
+    }
+
+    /// y'' = −y from (1, 0), so y = cos t: a known switch at t = 1 (the mode's end time; the
+    /// vector field is the same on both sides) and a guard y − 0.5 ≥ 0 that first crosses at
+    /// t = π/3 (then 0.5 − y ≥ 0, crossing back at 5π/3).
+    struct Oscillator {
+        affine: bool,
+    }
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    struct OscMode {
+        switched: bool,
+        below: bool,
+    }
+
+    impl HybridSystem<2> for Oscillator {
+        type Mode = OscMode;
+        fn derivatives(&self, _t: f64, y: &[f64; 2], _m: &OscMode, dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn mode_end_time(&self, m: &OscMode) -> f64 {
+            if m.switched {
+                f64::INFINITY
+            } else {
+                1.0
+            }
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; 2], m: &OscMode) -> OscMode {
+            OscMode {
+                switched: true,
+                ..*m
+            }
+        }
+        fn guards(&self, _t: f64, y: &[f64; 2], m: &OscMode, out: &mut [f64; MAX_GUARDS]) -> usize {
+            out[0] = if m.below { 0.5 - y[0] } else { y[0] - 0.5 };
+            1
+        }
+        fn guards_are_affine(&self, _m: &OscMode) -> bool {
+            self.affine
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; 2], m: &OscMode) -> OscMode {
+            OscMode {
+                below: !m.below,
+                ..*m
+            }
+        }
+        fn absolute_tolerance(&self, atol: f64) -> [f64; 2] {
+            [atol; 2]
+        }
+    }
+
+    /// Keeps the located events (time, guard, mode before, mode after) and the samples.
+    struct Recorder<M> {
+        next: f64,
+        every: f64,
+        samples: Vec<(f64, f64)>,
+        events: Vec<(f64, usize, M, M)>,
+    }
+
+    impl<M> Recorder<M> {
+        fn new(every: f64) -> Self {
+            Self {
+                next: 0.0,
+                every,
+                samples: Vec::new(),
+                events: Vec::new(),
+            }
+        }
+    }
+
+    impl<const N: usize, M: Copy> Observer<N, M> for Recorder<M> {
+        fn next_sample_time(&self) -> f64 {
+            self.next
+        }
+        fn sample(&mut self, t: f64, y: &[f64; N], _m: &M) {
+            self.samples.push((t, y[0]));
+            self.next += self.every;
+        }
+        fn event(&mut self, e: &Event<N>, before: &M, after: &M) {
+            self.events.push((e.time, e.guard, *before, *after));
+        }
+    }
+
+    fn dopri(rtol: f64, atol: f64) -> Options {
+        Options {
+            method: Method::Dopri5 { rtol, atol },
+            max_steps: 100_000,
+            first_step: None,
+            max_step: f64::INFINITY,
+        }
+    }
+
+    /// Steps `stepper` to the end; returns the outcomes other than `Accepted` and `Rejected`
+    /// and the number of those two.
+    fn run_outcomes<S: HybridSystem<2>, O: Observer<2, S::Mode>>(
+        stepper: &mut Stepper<'_, S, 2>,
+        observer: &mut O,
+    ) -> (Vec<StepOutcome>, usize, usize) {
+        let (mut outcomes, mut accepted, mut rejected) = (Vec::new(), 0, 0);
+        loop {
+            match stepper.step(observer).unwrap() {
+                StepOutcome::Accepted => accepted += 1,
+                StepOutcome::Rejected { error_norm } => {
+                    assert!(error_norm > 1.0, "rejected with norm {error_norm}");
+                    rejected += 1;
+                }
+                StepOutcome::Done => {
+                    outcomes.push(StepOutcome::Done);
+                    return (outcomes, accepted, rejected);
+                }
+                other => outcomes.push(other),
+            }
+        }
+    }
+
+    #[test]
+    fn stepper_lands_on_the_switch_locates_the_guard_and_ends_done() {
+        let crossing = std::f64::consts::FRAC_PI_3;
+        for affine in [true, false] {
+            let sys = Oscillator { affine };
+            let mode0 = OscMode {
+                switched: false,
+                below: false,
+            };
+            let mut rec = Recorder::new(0.25);
+            let options = dopri(1e-12, 1e-14);
+            let mut stepper =
+                Stepper::new(&sys, &options, 0.0, [1.0, 0.0], mode0, 2.0, &mut rec).unwrap();
+            assert_eq!(
+                rec.samples,
+                vec![(0.0, 1.0)],
+                "the sample at t0 is delivered by new()"
+            );
+            let (outcomes, accepted, _) = run_outcomes(&mut stepper, &mut rec);
+            assert_eq!(outcomes.len(), 3, "affine {affine}: {outcomes:?}");
+            assert_eq!(outcomes[0], StepOutcome::LandedOnSwitch { time: 1.0 });
+            match outcomes[1] {
+                StepOutcome::GuardCrossed { time, guard } => {
+                    assert_eq!(guard, 0);
+                    assert!(
+                        (time - crossing).abs() < 1e-9,
+                        "affine {affine}: crossing at {time}, expected π/3 = {crossing}"
+                    );
+                }
+                other => panic!("expected a guard crossing, got {other:?}"),
+            }
+            assert_eq!(outcomes[2], StepOutcome::Done);
+            assert_eq!(stepper.time(), 2.0);
+            assert_eq!(
+                *stepper.mode(),
+                OscMode {
+                    switched: true,
+                    below: true
+                }
+            );
+            assert!((stepper.state()[0] - 2f64.cos()).abs() < 1e-10);
+            assert_eq!(
+                stepper.step(&mut rec).unwrap(),
+                StepOutcome::Done,
+                "Done stays Done"
+            );
+
+            let stats = stepper.statistics();
+            // Landing on the switch and reaching the crossing are accepted steps too.
+            assert_eq!(stats.accepted_steps, accepted as u64 + 2);
+            assert_eq!((stats.switches_landed, stats.events_located), (1, 1));
+            // The observer saw the event with both modes, and every sample on the grid.
+            assert_eq!(rec.events.len(), 1);
+            let (t_ev, guard, before, after) = rec.events[0];
+            assert_eq!((guard, before.below, after.below), (0, false, true));
+            assert!(before.switched && after.switched && (t_ev - crossing).abs() < 1e-9);
+            assert_eq!(rec.samples.len(), 9);
+            for &(t, y) in &rec.samples {
+                assert!((y - t.cos()).abs() < 1e-10, "sample at {t}: {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn stepper_corrects_a_mode_that_does_not_fit_the_start() {
+        let sys = Oscillator { affine: true };
+        let wrong = OscMode {
+            switched: false,
+            below: true,
+        };
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let options = dopri(1e-8, 1e-10);
+        let mut stepper =
+            Stepper::new(&sys, &options, 0.0, [1.0, 0.0], wrong, 0.5, &mut rec).unwrap();
+        assert_eq!(
+            stepper.step(&mut rec).unwrap(),
+            StepOutcome::ModeCorrected {
+                time: 0.0,
+                guard: 0
+            }
+        );
+        assert!(!stepper.mode().below);
+        assert!(rec.events.is_empty(), "a correction is not a located event");
+    }
+
+    #[test]
+    fn fixed_step_rk4_lands_exactly_on_the_switch() {
+        let sys = Oscillator { affine: true };
+        let mode0 = OscMode {
+            switched: false,
+            below: false,
+        };
+        let options = Options {
+            method: Method::Rk4 { h: 0.03 },
+            ..dopri(0.0, 0.0)
+        };
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let mut stepper =
+            Stepper::new(&sys, &options, 0.0, [1.0, 0.0], mode0, 2.0, &mut rec).unwrap();
+        let (outcomes, accepted, rejected) = run_outcomes(&mut stepper, &mut rec);
+        assert_eq!(rejected, 0);
+        assert_eq!(outcomes[0], StepOutcome::LandedOnSwitch { time: 1.0 });
+        assert!(
+            matches!(outcomes[1], StepOutcome::GuardCrossed { time, .. } if (time - std::f64::consts::FRAC_PI_3).abs() < 1e-6)
+        );
+        assert_eq!(outcomes[2], StepOutcome::Done);
+        // `Accepted`: 33 whole steps before the switch (the one cut to land on t = 1 is the
+        // `LandedOnSwitch`), one after it (the step cut at the crossing, t = 1.047, is the
+        // `GuardCrossed`), then 31 whole steps and the one cut to land on t = 2.
+        assert_eq!(accepted, 33 + 1 + 31 + 1);
+        assert_eq!(stepper.statistics().accepted_steps, 68);
+        assert_eq!(stepper.step_size(), 0.03);
+    }
+
+    /// The oscillator with its state padded with zeros to `N` components; `ACTIVE` is what
+    /// `active_states` reports.
+    struct Padded<const ACTIVE: usize>;
+
+    impl<const N: usize, const ACTIVE: usize> HybridSystem<N> for Padded<ACTIVE> {
+        type Mode = ();
+        fn derivatives(&self, _t: f64, y: &[f64; N], _m: &(), dy: &mut [f64; N]) {
+            *dy = [0.0; N];
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn mode_end_time(&self, _m: &()) -> f64 {
+            f64::INFINITY
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; N], _m: &()) {}
+        fn guards(&self, _t: f64, _y: &[f64; N], _m: &(), _out: &mut [f64; MAX_GUARDS]) -> usize {
+            0
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; N], _m: &()) {}
+        fn absolute_tolerance(&self, atol: f64) -> [f64; N] {
+            [atol; N]
+        }
+        fn active_states(&self) -> usize {
+            ACTIVE
+        }
+    }
+
+    fn run_padded<const N: usize, const ACTIVE: usize>() -> (Statistics, EndPoint<N, ()>) {
+        let mut y0 = [0.0; N];
+        y0[0] = 1.0;
+        let mut stats = Statistics::default();
+        let mut rec = Recorder::new(f64::INFINITY);
+        rec.next = f64::INFINITY;
+        let end = integrate(
+            &Padded::<ACTIVE>,
+            &dopri(1e-7, 1e-9),
+            0.0,
+            y0,
+            (),
+            20.0,
+            &mut rec,
+            &mut stats,
+        )
+        .unwrap();
+        (stats, end)
+    }
+
+    #[test]
+    fn zero_padding_with_active_states_gives_the_unpadded_integration() {
+        let (stats2, end2) = run_padded::<2, 2>();
+        let (stats4, end4) = run_padded::<4, 2>();
+        assert_eq!(stats2, stats4);
+        assert_eq!(end2.time, end4.time);
+        assert_eq!(end2.next_step.to_bits(), end4.next_step.to_bits());
+        assert_eq!(end2.state[0].to_bits(), end4.state[0].to_bits());
+        assert_eq!(end2.state[1].to_bits(), end4.state[1].to_bits());
+        assert_eq!(&end4.state[2..], &[0.0, 0.0]);
+        // Dividing by N = 4 instead would halve the mean square and lengthen the steps.
+        let (stats44, _) = run_padded::<4, 4>();
+        assert!(
+            stats44.accepted_steps < stats4.accepted_steps,
+            "{stats44:?} vs {stats4:?}"
+        );
+    }
+
+    /// A run-up: θ' = ω, ω' = a(1 + ½ sin θ), so θ grows without bound; `cap` is returned by
+    /// `relative_scale_cap`.
+    struct RunUp {
+        cap: [f64; 2],
+    }
+
+    impl HybridSystem<2> for RunUp {
+        type Mode = ();
+        fn derivatives(&self, _t: f64, y: &[f64; 2], _m: &(), dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = 100.0 * (1.0 + 0.5 * y[0].sin());
+        }
+        fn mode_end_time(&self, _m: &()) -> f64 {
+            f64::INFINITY
+        }
+        fn mode_after_end(&self, _t: f64, _y: &[f64; 2], _m: &()) {}
+        fn guards(&self, _t: f64, _y: &[f64; 2], _m: &(), _out: &mut [f64; MAX_GUARDS]) -> usize {
+            0
+        }
+        fn mode_after_guard(&self, _w: usize, _t: f64, _y: &[f64; 2], _m: &()) {}
+        fn absolute_tolerance(&self, atol: f64) -> [f64; 2] {
+            [atol; 2]
+        }
+        fn relative_scale_cap(&self) -> [f64; 2] {
+            self.cap
+        }
+    }
+
+    #[test]
+    fn relative_scale_cap_bounds_the_error_weight() {
+        // The weight formula: atol_i + rtol·min(max(|y_i|, |y_new_i|), cap_i).
+        let sys = RunUp {
+            cap: [1.0, f64::NAN],
+        };
+        let tol = Tolerances::new(&sys, 1e-3, 1e-6);
+        let (y, y_new) = ([-400.0, 300.0], [500.0, -200.0]);
+        let norm = tol.error_norm(&[1e-3, 1e-3], &y, &y_new);
+        let rms = |w: [f64; 2]| {
+            let r = [1e-3 / w[0], 1e-3 / w[1]];
+            ((r[0] * r[0] + r[1] * r[1]) / 2.0).sqrt()
+        };
+        let expected = rms([1e-6 + 1e-3 * 1.0, 1e-6 + 1e-3 * 300.0]); // a NaN cap is no cap
+        assert_eq!(norm, expected);
+        let uncapped = Tolerances::new(
+            &RunUp {
+                cap: [f64::INFINITY; 2],
+            },
+            1e-3,
+            1e-6,
+        );
+        let expected = rms([1e-6 + 1e-3 * 500.0, 1e-6 + 1e-3 * 300.0]);
+        assert_eq!(uncapped.error_norm(&[1e-3, 1e-3], &y, &y_new), expected);
+    }
+
+    #[test]
+    fn capped_relative_scale_keeps_a_growing_angle_accurate() {
+        let run = |cap: [f64; 2], rtol: f64| {
+            let mut stats = Statistics::default();
+            let mut rec = Recorder::new(f64::INFINITY);
+            rec.next = f64::INFINITY;
+            let end = integrate(
+                &RunUp { cap },
+                &dopri(rtol, 1e-9),
+                0.0,
+                [0.0, 0.0],
+                (),
+                3.0,
+                &mut rec,
+                &mut stats,
+            )
+            .unwrap();
+            (stats.accepted_steps, end.state[0])
+        };
+        let (_, reference) = run([1.0; 2], 1e-13);
+        let (steps_free, theta_free) = run([f64::INFINITY; 2], 1e-6);
+        let (steps_capped, theta_capped) = run([1.0; 2], 1e-6);
+        assert!(reference > 400.0, "θ(3) = {reference}: not a run-up");
+        let (err_free, err_capped) = (
+            (theta_free - reference).abs(),
+            (theta_capped - reference).abs(),
+        );
+        assert!(
+            steps_capped > steps_free,
+            "{steps_capped} vs {steps_free} steps"
+        );
+        // Measured: 253 → 692 steps, θ error 1.6e-4 → 3.0e-7 rad.
+        assert!(
+            err_capped < 1e-2 * err_free,
+            "θ error {err_capped:e} capped vs {err_free:e} uncapped"
+        );
+    }
+
+    #[test]
+    fn portable_and_avx2_loops_agree_bit_for_bit() {
+        let sys = Crest { level: 0.999 };
+        let options = Options {
+            method: Method::Dopri5 {
+                rtol: 1e-6,
+                atol: 1e-9,
+            },
+            max_steps: 100_000,
+            first_step: None,
+            max_step: f64::INFINITY,
+        };
+        let run = |portable: bool| {
+            let mut events = Events(Vec::new());
+            let mut stats = Statistics::default();
+            let (t0, y0) = (-0.5f64, [0.5f64.cos(), 0.5f64.sin()]);
+            let end = if portable {
+                drive(&sys, &options, t0, y0, 0u8, 20.0, &mut events, &mut stats)
+            } else {
+                integrate(&sys, &options, t0, y0, 0u8, 20.0, &mut events, &mut stats)
+            }
+            .unwrap();
+            let bits: Vec<u64> = events.0.iter().map(|t| t.to_bits()).collect();
+            (
+                stats,
+                bits,
+                end.state.map(f64::to_bits),
+                end.next_step.to_bits(),
+            )
+        };
+        let portable = run(true);
+        assert!(portable.1.len() >= 4, "too few crossings to compare");
+        assert_eq!(portable, run(false));
     }
 }
