@@ -12,6 +12,7 @@
 //! * [`regime`] — no-impact / single-sided / double-sided impact regime of the backlash contact;
 //! * [`dynamic_factor`] — peak mesh force over the static mesh force.
 
+pub mod campbell;
 pub mod poincare;
 pub mod regime;
 pub mod spectrum;
