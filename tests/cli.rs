@@ -311,3 +311,201 @@ fn sweep_accepts_negative_values_in_scientific_notation() {
         "{csv}"
     );
 }
+
+fn sweep_small(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        PAPER,
+        "--param",
+        "load.input_torque",
+        "--from",
+        "40",
+        "--to",
+        "60",
+        "--steps",
+        "2",
+        "--mesh-periods",
+        "5",
+        "--transient-periods",
+        "5",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    geardyn(&args)
+}
+
+/// Issue 13, item 7: an `--out` that cannot be used is reported before the simulation, with
+/// exit code 2, naming `--out`, the path and the operating system's reason.
+#[test]
+fn an_unusable_out_folder_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for (out, reason) in [
+        (file.join("out"), "cannot create the folder"),
+        (file.clone(), "not a folder"),
+    ] {
+        // A long run: had it been simulated first, it would take seconds and exit with 1.
+        let o = geardyn(&[
+            "run",
+            PAPER,
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "simulation.duration=5",
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("--out") && err.contains(out.to_str().unwrap()),
+            "{err}"
+        );
+        assert!(err.contains(reason) && err.contains("os error"), "{err}");
+        assert!(!err.contains("geardyn run:"), "it ran: {err}");
+    }
+    // A folder without write permission (not testable as root, who may write anyway).
+    let ro = dir.path().join("read-only");
+    std::fs::create_dir(&ro).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+    if std::fs::write(ro.join("probe"), "x").is_err() {
+        let o = run_short(&ro, &[]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("cannot create a file in it"), "{err}");
+    }
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+/// Issue 13, item 7: a non-integer grid over an integer key is refused up front.
+#[test]
+fn a_sweep_over_an_integer_key_needs_whole_grid_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = geardyn(&[
+        "sweep",
+        PAPER,
+        "--param",
+        "pinion.teeth",
+        "--from",
+        "20",
+        "--to",
+        "25",
+        "--steps",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for text in [
+        "--param",
+        "pinion.teeth",
+        "21.666666666666668",
+        "integer key",
+        "--steps 6",
+    ] {
+        assert!(err.contains(text), "missing {text:?}: {err}");
+    }
+    assert!(!out.exists());
+}
+
+/// Issue 13, item 7: a refused merge leaves no `--out` behind; `--resume` is named once.
+#[test]
+fn a_refused_merge_leaves_no_folder_and_resume_names_itself_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("shard0");
+    let o = sweep_small(&shard, &["--shard", "0/2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let merged = dir.path().join("merged");
+    let o = geardyn(&[
+        "merge",
+        shard.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing"), "{}", stderr(&o));
+    assert!(
+        !merged.exists(),
+        "the refused merge left {}",
+        merged.display()
+    );
+
+    let o = sweep_small(&shard, &["--resume"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.matches("--resume").count(), 2, "{err}");
+    assert_eq!(err.matches(shard.to_str().unwrap()).count(), 1, "{err}");
+}
+
+/// Issue 13, item 8: a run owns the files it writes; a rerun without `--plots` removes the
+/// earlier run's figures and leaves a user's own file alone.
+#[test]
+fn a_rerun_removes_its_own_stale_plots_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &["--plots"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("poincare_map.png").exists());
+    assert!(out.join("time_history.svg").exists());
+    std::fs::write(out.join("my-notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("other.png"), "mine too").unwrap();
+    let o = run_short(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            ".geardyn-manifest.json",
+            "my-notes.txt",
+            "other.png",
+            "poincare.csv",
+            "spectrum.csv",
+            "summary.json",
+            "timeseries.csv"
+        ]
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join(".geardyn-manifest.json")).unwrap())
+            .unwrap();
+    let files = manifest["commands"]["run"]["files"].as_array().unwrap();
+    assert_eq!(files.len(), 4, "{manifest}");
+}
+
+/// Issue 13, item 9: an enormous output is refused with its size unless `--force`.
+#[test]
+fn an_enormous_output_needs_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "simulation.duration=40",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("2.0 GB") && err.contains("--force"), "{err}");
+    assert!(!out.exists());
+}
+
+/// Issue 13, item 10: `--quiet` prints nothing on success.
+#[test]
+fn quiet_prints_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_short(&dir.path().join("out"), &["--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+    let o = sweep_small(&dir.path().join("sweep"), &["-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+}

@@ -1,6 +1,6 @@
 //! `geardyn merge DIR... --out DIR`: joins the folders of a sharded sweep.
 
-use super::{create_out_dir, CliError};
+use super::{finish_out, prepare_out, report, CliError};
 use std::path::PathBuf;
 
 /// Arguments of `geardyn merge`.
@@ -22,9 +22,10 @@ pub struct Args {
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    create_out_dir(&args.out)?;
+    // Checked first; a refused merge removes the folder again if it created it (OutputDir's drop).
+    let out = prepare_out(&args.out, "merge")?;
     let failed =
-        crate::sweep::merge(&args.dirs, &args.out, !args.no_plots).map_err(|e| match e {
+        crate::sweep::merge(&args.dirs, out.path(), !args.no_plots).map_err(|e| match e {
             crate::sweep::SweepError::Mismatch(m) => CliError::Flag {
                 flag: "DIR",
                 value: args
@@ -37,11 +38,12 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             },
             e => CliError::Failed(e.to_string()),
         })?;
-    eprintln!(
+    finish_out(out)?;
+    report(format_args!(
         "geardyn merge: {} folders → {}",
         args.dirs.len(),
         args.out.display()
-    );
+    ));
     if failed > 0 {
         return Err(CliError::Failed(format!(
             "{failed} points failed; see the error column of points.csv"

@@ -14,13 +14,18 @@ mod sweep;
 
 use crate::case::{Case, CaseError, CaseFile};
 use crate::integrator::IntegrationError;
+use crate::output::OutputDir;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Fast, verified simulator of spur-gear-pair dynamics with mass eccentricity and backlash.
 #[derive(Debug, Parser)]
 #[command(name = "geardyn", version, about, long_about = None)]
 pub struct Cli {
+    /// Print no summary line and no progress bar (errors and warnings still go to stderr).
+    #[arg(long, short, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -98,6 +103,9 @@ pub enum CliError {
         /// Why.
         source: std::io::Error,
     },
+    /// Input that is valid on its own but refused as a whole (e.g. an enormous output without `--force`).
+    #[error("{0}")]
+    Refused(String),
     /// Anything else that failed while computing.
     #[error("{0}")]
     Failed(String),
@@ -107,7 +115,7 @@ impl CliError {
     /// Process exit code: 2 for bad input, 1 for a failed computation.
     pub fn exit_code(&self) -> i32 {
         match self {
-            CliError::Case(_) | CliError::Flag { .. } => 2,
+            CliError::Case(_) | CliError::Flag { .. } | CliError::Refused(_) => 2,
             _ => 1,
         }
     }
@@ -121,21 +129,43 @@ impl CliError {
     }
 }
 
-/// Creates the output folder (after all input is validated).
-pub fn create_out_dir(dir: &Path) -> Result<(), CliError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(CliError::Flag {
-            flag: "--out",
-            value: dir.display().to_string(),
-            reason: "exists and is not a folder; give a folder path".into(),
-        });
+/// Creates or checks the output folder `--out` for `command` and proves a file can be written
+/// in it, before any work (after all other input is validated): bad input, exit code 2.
+pub fn prepare_out(dir: &Path, command: &str) -> Result<OutputDir, CliError> {
+    OutputDir::prepare(dir, command).map_err(|e| CliError::Flag {
+        flag: "--out",
+        value: dir.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// Ends a command's writing into its output folder: removes its own stale files, writes the
+/// manifest.
+pub fn finish_out(out: OutputDir) -> Result<(), CliError> {
+    let manifest = out.join(crate::output::dir::MANIFEST);
+    out.finish()
+        .map(|_| ())
+        .map_err(|e| CliError::write(&manifest, e))
+}
+
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Whether `--quiet` was given: no summary line, no progress bar.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// Prints a command's one-line summary on stderr, unless `--quiet`.
+pub fn report(line: std::fmt::Arguments<'_>) {
+    if !quiet() {
+        eprintln!("{line}");
     }
-    std::fs::create_dir_all(dir).map_err(|e| CliError::write(dir, e))
 }
 
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, Ordering::Relaxed);
     let result = match cli.command {
         Command::Check(args) => check::execute(&args),
         Command::Run(args) => run::execute(&args),

@@ -1,7 +1,7 @@
 //! `geardyn paper --out DIR`: the paper's whole study (Figs. 3–6, spectra, eccentric part,
 //! scaling fit, verdicts on the three claims) as figures, CSV files and a report.
 
-use super::{create_out_dir, CliError};
+use super::{finish_out, prepare_out, quiet, report, CliError};
 use crate::case::CaseFile;
 use crate::study::paper::{run_study, StudyConfig, WindowPolicy};
 use crate::study::report::{write_figures_and_data, write_report};
@@ -58,10 +58,10 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     base.resolve()?;
     let mut config = StudyConfig::paper(base);
     config.window = args.window;
-    create_out_dir(&args.out)?;
+    let out = prepare_out(&args.out, "paper")?;
 
     let runs = 2 * (config.levels.len() + config.fit_levels.len() + config.phases_deg.len());
-    let bar = if std::io::stderr().is_terminal() {
+    let bar = if std::io::stderr().is_terminal() && !quiet() {
         ProgressBar::with_draw_target(Some(runs as u64 + 9), ProgressDrawTarget::stderr())
     } else {
         ProgressBar::hidden()
@@ -79,10 +79,11 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     bar.set_length(result.runs as u64 + 9);
     bar.set_position(result.runs as u64);
     bar.set_message("figures");
-    write_figures_and_data(&result, &args.out, &tick)
+    write_figures_and_data(&result, out.path(), &tick)
         .map_err(|e| CliError::Failed(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
-    write_report(&result, &args.out, Some(wall)).map_err(|e| CliError::Failed(e.to_string()))?;
+    write_report(&result, out.path(), Some(wall)).map_err(|e| CliError::Failed(e.to_string()))?;
+    finish_out(out)?;
     bar.finish_and_clear();
     let verdicts: Vec<String> = result
         .claims
@@ -90,12 +91,12 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .enumerate()
         .map(|(i, j)| format!("claim {}: {}", i + 1, j.verdict.text()))
         .collect();
-    eprintln!(
+    report(format_args!(
         "geardyn paper: {} runs, {} → {} in {:.1} s",
         result.runs,
         verdicts.join(", "),
         args.out.join("report.html").display(),
         started.elapsed().as_secs_f64()
-    );
+    ));
     Ok(())
 }

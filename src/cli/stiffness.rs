@@ -19,7 +19,7 @@
 //! states the contact ratio; `--compare OTHER` overlays another case's curve (e.g. the paper's
 //! rectangular wave).
 
-use super::{create_out_dir, CaseArgs, CliError};
+use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::case::{Case, CaseFile};
 use crate::mesh::{EnergyModel, EnergyTvms, StiffnessModel};
 use crate::output::plot::{Figure, Legend, Series};
@@ -284,12 +284,13 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .map_or(s.max, |o| summarize(o, None).max.max(s.max));
     fig = fig.with_y_range(0.0, 1.06 * top);
 
-    create_out_dir(&args.out)?;
-    let path = args.out.join("stiffness.csv");
+    let out = prepare_out(&args.out, "stiffness")?;
+    let path = out.join("stiffness.csv");
     write_atomic(&path, |w| w.write_all(csv.as_bytes())).map_err(|e| CliError::write(&path, e))?;
-    fig.save(&args.out.join("stiffness"))
+    fig.save(&out.join("stiffness"))
         .map_err(|e| CliError::Failed(format!("cannot draw the stiffness figure: {e}")))?;
-    eprintln!(
+    finish_out(out)?;
+    report(format_args!(
         "geardyn stiffness: {} — ε = {:.5}, mean {:.5e}, double-tooth {:.5e}, single-tooth {:.5e}, min {:.5e}, max {:.5e} N/m → {}",
         label(&case),
         s.contact_ratio,
@@ -299,6 +300,6 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         s.min,
         s.max,
         args.out.display()
-    );
+    ));
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `geardyn sweep CASE --param KEY --from A --to B --steps N --out DIR`: a parameter sweep
 //! (see [`crate::sweep`] for continuation, sharding and resuming).
 
-use super::{create_out_dir, CaseArgs, CliError};
+use super::{finish_out, prepare_out, quiet, report, CaseArgs, CliError};
 use crate::sweep::steady::{PeriodTest, Section};
 use crate::sweep::{self, Axis, Direction, RunOptions, SweepSpec};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -157,9 +157,48 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
     Ok((i, n))
 }
 
+/// Whether `key` holds an integer in the resolved case (tooth counts, sample counts, …).
+fn is_integer_key(resolved: &toml::Table, key: &str) -> bool {
+    key.split_once('.')
+        .and_then(|(section, name)| resolved.get(section)?.get(name))
+        .is_some_and(toml::Value::is_integer)
+}
+
+/// An integer key takes whole grid values only: checked before anything runs.
+fn check_integer_grid(
+    resolved: &toml::Table,
+    flag_name: &'static str,
+    axis: &Axis,
+) -> Result<(), CliError> {
+    if !is_integer_key(resolved, &axis.key) {
+        return Ok(());
+    }
+    let Some(v) = axis.values().into_iter().find(|v| v.fract() != 0.0) else {
+        return Ok(());
+    };
+    let span = axis.to - axis.from;
+    let hint = if span.fract() == 0.0 && span != 0.0 && !axis.log {
+        format!(
+            " (e.g. --steps {} for every whole value)",
+            span.abs() as u64 + 1
+        )
+    } else {
+        String::new()
+    };
+    Err(flag(
+        flag_name,
+        &axis.key,
+        &format!(
+            "is an integer key, but the grid {} … {} in {} steps has the value {v}, which is not \
+             a whole number; choose --from, --to and --steps so that every value is whole{hint}",
+            axis.from, axis.to, axis.steps
+        ),
+    ))
+}
+
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let file = args.case.case_file()?;
-    file.resolve()?;
+    let (_, resolved) = file.resolve_both()?;
     let a1 = axis(
         &file,
         "--param",
@@ -181,6 +220,10 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         )?),
         None => None,
     };
+    check_integer_grid(&resolved, "--param", &a1)?;
+    if let Some(a2) = &a2 {
+        check_integer_grid(&resolved, "--param2", a2)?;
+    }
     let directions = match args.direction {
         DirectionArg::Independent => vec![Direction::Independent],
         DirectionArg::Up => vec![Direction::Up],
@@ -219,7 +262,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     }) {
         spec.simulation(&file, p)?;
     }
-    create_out_dir(&args.out)?;
+    let out = prepare_out(&args.out, "sweep")?;
 
     let total = spec
         .tasks()
@@ -227,7 +270,11 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .filter(|t| shard.is_none_or(|(i, n)| t.number % n == i))
         .map(|t| t.points.len())
         .sum::<usize>();
-    let bar = ProgressBar::new(total as u64);
+    let bar = if quiet() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total as u64)
+    };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} points, {per_sec}, {eta} left {msg}")
             .expect("template is valid"),
@@ -236,7 +283,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let outcome = sweep::run(
         &spec,
         &file,
-        &args.out,
+        out.path(),
         &RunOptions {
             shard,
             resume: args.resume,
@@ -255,14 +302,15 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         e => CliError::Failed(e.to_string()),
     })?;
     bar.finish_and_clear();
-    eprintln!(
+    finish_out(out)?;
+    report(format_args!(
         "geardyn sweep: {} points ({} computed now, {} failed) in {:.2} s → {}",
         outcome.points,
         outcome.computed,
         outcome.failed,
         started.elapsed().as_secs_f64(),
         args.out.display()
-    );
+    ));
     if outcome.failed > 0 {
         return Err(CliError::Failed(format!(
             "{} of {} points failed; their errors are in the error column of points.csv",

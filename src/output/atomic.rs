@@ -2,38 +2,121 @@
 //!
 //! A reader (or a killed run) never sees a half-written file: the target either keeps its old
 //! content or has the complete new one.
+//!
+//! Every file geardyn writes goes through [`write_atomic`], so this is also where the files a
+//! command writes are recorded: an [`OutputDir`](super::OutputDir) registers its folder with
+//! [`begin_recording`], and each file persisted inside it (or recorded with [`record_written`],
+//! for the few files written otherwise, such as an append-only journal) is listed for the
+//! folder's manifest.
 
+use std::collections::BTreeSet;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Folders being recorded (canonical path) and the files written into each (relative paths).
+static RECORDING: Mutex<Vec<(PathBuf, BTreeSet<PathBuf>)>> = Mutex::new(Vec::new());
+
+/// Starts listing the files written into the folder `canonical` (a canonical path).
+pub(crate) fn begin_recording(canonical: &Path) {
+    let mut r = RECORDING.lock().unwrap_or_else(|e| e.into_inner());
+    r.push((canonical.to_path_buf(), BTreeSet::new()));
+}
+
+/// Stops listing for `canonical` and returns the files written into it, relative to it.
+pub(crate) fn end_recording(canonical: &Path) -> BTreeSet<PathBuf> {
+    let mut r = RECORDING.lock().unwrap_or_else(|e| e.into_inner());
+    match r.iter().position(|(d, _)| d == canonical) {
+        Some(i) => r.swap_remove(i).1,
+        None => BTreeSet::new(),
+    }
+}
+
+/// Records that `path` was written, for the manifest of the output folder that holds it (if
+/// any folder is being recorded). [`write_atomic`] calls it for every file it writes.
+pub fn record_written(path: &Path) {
+    let mut r = RECORDING.lock().unwrap_or_else(|e| e.into_inner());
+    if r.is_empty() {
+        return;
+    }
+    let (Some(parent), Some(name)) = (path.parent(), path.file_name()) else {
+        return;
+    };
+    let parent = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    let Ok(parent) = parent.canonicalize() else {
+        return;
+    };
+    for (dir, files) in r.iter_mut() {
+        if let Ok(rel) = parent.strip_prefix(&*dir) {
+            files.insert(rel.join(name));
+        }
+    }
+}
+
+/// A file being written: a temporary file in the target's folder that [`AtomicFile::commit`]
+/// renames onto the target. Dropped without a commit, it leaves nothing behind.
+#[derive(Debug)]
+pub struct AtomicFile {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(".geardyn-")
+            .suffix(".tmp")
+            .tempfile_in(dir)?;
+        Ok(Self {
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The temporary file, to write into.
+    pub fn file(&self) -> &std::fs::File {
+        self.tmp.as_file()
+    }
+
+    /// Flushes the content to disk, makes the file readable by others and renames it onto
+    /// the target.
+    pub fn commit(self) -> io::Result<()> {
+        self.tmp.as_file().sync_all()?;
+        // Temporary files are created owner-only; results are ordinary files readable by others.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            self.tmp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644))?;
+        }
+        self.tmp.persist(&self.path).map_err(|e| e.error)?;
+        record_written(&self.path);
+        Ok(())
+    }
+}
 
 /// Writes `path` atomically with whatever `fill` writes into the buffered temporary file.
 pub fn write_atomic<F>(path: &Path, fill: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let tmp = tempfile::Builder::new()
-        .prefix(".geardyn-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
+    let file = AtomicFile::create(path)?;
     {
-        let mut w = io::BufWriter::new(tmp.as_file());
+        let mut w = io::BufWriter::with_capacity(1 << 16, file.file());
         fill(&mut w)?;
         w.flush()?;
     }
-    tmp.as_file().sync_all()?;
-    // Temporary files are created owner-only; results are ordinary files readable by others.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    file.commit()
 }
 
 /// Writes `bytes` to `path` atomically.

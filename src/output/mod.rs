@@ -1,8 +1,10 @@
 //! Writing results: atomic files, CSV and JSON tables, plots.
 
 pub mod atomic;
+pub mod dir;
 pub mod plot;
 pub mod summary;
 pub mod timeseries;
 
-pub use atomic::{write_atomic, write_bytes_atomic};
+pub use atomic::{record_written, write_atomic, write_bytes_atomic, AtomicFile};
+pub use dir::OutputDir;

@@ -53,3 +53,12 @@ pub fn write_csv(w: &mut dyn Write, samples: &[Sample], equations: &Equations) -
     }
     Ok(())
 }
+
+/// Characters per number in `timeseries.csv`, separator included: 19.9 on average in the paper
+/// case (4 016 363 bytes for 9200 rows of 22 columns), rounded up.
+pub const BYTES_PER_NUMBER: u64 = 20;
+
+/// Estimated size [bytes] of a `timeseries.csv` of `rows` rows and `columns` columns.
+pub fn estimated_csv_bytes(rows: u64, columns: usize) -> u64 {
+    rows.saturating_mul(columns as u64 * BYTES_PER_NUMBER + 1)
+}

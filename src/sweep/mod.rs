@@ -483,11 +483,11 @@ pub fn run(
         // Compare after the same JSON round trip, so float parsing cannot make them differ.
         let new: Manifest = serde_json::from_str(&manifest_text).expect("manifest parses");
         if old != new {
-            return Err(SweepError::Mismatch(format!(
-                "--resume: {} holds a different sweep (case, parameters or shard differ); \
-                 use a new --out folder or drop --resume",
-                dir.display()
-            )));
+            return Err(SweepError::Mismatch(
+                "the folder holds a different sweep (case, parameters or shard differ); \
+                 use a new --out folder or drop --resume"
+                    .into(),
+            ));
         }
         let (lines, valid_len) = read_journal(&journal_path)?;
         for l in lines {
@@ -504,6 +504,8 @@ pub fn run(
             .map_err(io_err(&manifest_path))?;
         File::create(&journal_path).map_err(io_err(&journal_path))?;
     }
+    // Appended to, not written atomically: listed for the folder's manifest here.
+    crate::output::record_written(&journal_path);
 
     let mut journal = OpenOptions::new()
         .append(true)
