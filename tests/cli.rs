@@ -129,8 +129,92 @@ fn check_and_modes_describe_the_paper_pair() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("rigid body"), "{text}");
     let o = geardyn(&["modes", PAPER, "--json"]);
-    let modes: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(modes.as_array().unwrap().len(), 6);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let modes = json["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+}
+
+/// Issue 13, item 10: `check --json` and `modes --json` with unit-bearing keys.
+#[test]
+fn check_and_modes_print_json_with_units() {
+    let o = geardyn(&["check", PAPER, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let check: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(check["case"], "paper");
+    assert_eq!(check["valid"], true);
+    assert!((check["derived"]["contact_ratio"].as_f64().unwrap() - 1.66768).abs() < 1e-5);
+    assert_eq!(check["derived"]["mesh_frequency"].as_f64(), Some(1150.0));
+    assert_eq!(check["window"]["samples"].as_u64(), Some(9200));
+
+    let o = geardyn(&["modes", PAPER, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["units"]["frequency_hz"], "Hz");
+    assert_eq!(json["units"]["shape"]["theta1"], "rad/√kg");
+    assert_eq!(json["units"]["shape"]["x2"], "m/√kg");
+    let modes = json["modes"].as_array().unwrap();
+    assert_eq!(modes[0]["rigid_body"], true);
+    let f: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "{f:?}");
+    // The mesh mode of the README, 10.6 kHz.
+    assert!(f.iter().any(|&x| (x - 10.6e3).abs() < 0.1e3), "{f:?}");
+    let dofs: Vec<&String> = modes[1]["shape"].as_object().unwrap().keys().collect();
+    assert_eq!(dofs, ["theta1", "theta2", "x1", "x2", "y1", "y2"]);
+}
+
+/// Issue 13, item 10: `geardyn init` writes the commented paper case, refuses to overwrite
+/// without `--force` and names unknown templates.
+#[test]
+fn init_writes_a_template_that_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("my-case.toml");
+    let o = geardyn(&["init", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text, std::fs::read_to_string(PAPER).unwrap());
+    assert!(
+        text.lines().filter(|l| l.contains("# ")).count() > 40,
+        "not commented"
+    );
+    let o = geardyn(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = geardyn(&["init", "--template", "paper", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = geardyn(&["init", "--force", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = geardyn(&[
+        "init",
+        "--template",
+        "spur9",
+        dir.path().join("x.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("--template") && err.contains("spur9") && err.contains("paper"),
+        "{err}"
+    );
+    assert!(!dir.path().join("x.toml").exists());
+}
+
+/// Issue 13, item 10: shell completions name the subcommands and their flags.
+#[test]
+fn completions_for_bash_zsh_and_fish() {
+    for shell in ["bash", "zsh", "fish"] {
+        let o = geardyn(&["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", stderr(&o));
+        let text = String::from_utf8(o.stdout).unwrap();
+        // fish writes long flags as `-l max-period`.
+        for word in ["sweep", "max-period", "quiet", "init", "completions"] {
+            assert!(text.contains(word), "{shell} completions lack {word}");
+        }
+    }
+    let o = geardyn(&["completions", "tcsh"]);
+    assert_eq!(o.status.code(), Some(2));
 }
 
 /// Bad input: each case names the exact key in its error, exits non-zero without a panic and

@@ -5,6 +5,7 @@
 //! anything. Input errors exit with code 2, failed computations with code 1.
 
 mod check;
+mod init;
 mod merge;
 mod modes;
 mod paper;
@@ -15,7 +16,7 @@ mod sweep;
 use crate::case::{Case, CaseError, CaseFile};
 use crate::integrator::IntegrationError;
 use crate::output::OutputDir;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -74,6 +75,13 @@ enum Command {
     Stiffness(stiffness::Args),
     /// Reproduce the paper's study (Figs. 3–6, spectra, verdicts): figures, CSV and report.html in DIR.
     Paper(paper::Args),
+    /// Write a commented case file to start from (`--template paper`).
+    Init(init::Args),
+    /// Print a shell completion script: `geardyn completions bash > ~/.local/share/bash-completion/completions/geardyn`.
+    Completions {
+        /// Shell: bash, zsh or fish (also elvish, powershell).
+        shell: clap_complete::Shell,
+    },
 }
 
 /// What can go wrong on the command line.
@@ -174,6 +182,16 @@ pub fn main() -> i32 {
         Command::Merge(args) => merge::execute(&args),
         Command::Stiffness(args) => stiffness::execute(&args),
         Command::Paper(args) => paper::execute(&args),
+        Command::Init(args) => init::execute(&args),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "geardyn",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
     };
     match result {
         Ok(()) => 0,
