@@ -593,3 +593,76 @@ fn quiet_prints_nothing() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), "");
 }
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Issue 13, item 1: an eccentric run repeats once per revolution of the eccentric gear, and
+/// the default search finds it: 23 mesh periods = 1 pinion revolution.
+#[test]
+fn an_eccentric_run_has_the_period_of_one_revolution() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "pinion.eccentricity=3e-3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("23T (1 pinion rev)"), "{}", stderr(&o));
+    let s = &summary(&out)["steady_state"];
+    assert_eq!(s["period_label"], "23T (1 pinion rev)");
+    assert_eq!(s["period_mesh_periods"], 23);
+    assert_eq!(s["period_revolutions"]["pinion"], 1.0);
+    assert!((s["period_revolutions"]["gear"].as_f64().unwrap() - 23.0 / 47.0).abs() < 1e-15);
+    assert_eq!(s["period_search"]["max_period_mesh_periods"], 23);
+    // The gear's revolution (47 mesh periods) cannot be seen twice in 92: undetermined, not chaos.
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "gear.eccentricity=3e-3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        summary(&out)["steady_state"]["period_label"],
+        "no period up to 46T"
+    );
+}
+
+/// Issue 13, item 1: a linear, periodically forced case is periodic, although its section
+/// points scatter at the solver's noise (the tolerance has a noise floor).
+#[test]
+fn a_linear_eccentric_case_is_periodic_not_chaotic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    for section in ["pinion", "mesh"] {
+        let o = geardyn(&[
+            "run",
+            PAPER,
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "mesh.model=constant",
+            "--set",
+            "pinion.eccentricity=3e-3",
+            "--section",
+            section,
+            "--set",
+            "simulation.transient=1.0",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = &summary(&out)["steady_state"];
+        assert_eq!(
+            s["period_label"], "23T (1 pinion rev)",
+            "--section {section}"
+        );
+        assert_eq!(s["periodicity"]["kind"], "periodic");
+    }
+}

@@ -8,7 +8,7 @@
 //! * [`stats`] — min, max, mean, peak-to-peak, RMS and standard deviation of a sampled signal;
 //! * [`spectrum`] — one-sided amplitude spectrum (rectangular or Hann window) and sub-bin
 //!   peak-frequency estimation;
-//! * [`poincare`] — period of a once-per-forcing-period Poincaré sequence (1T, 2T, … or aperiodic);
+//! * [`poincare`] — period of a once-per-forcing-period Poincaré sequence (1T, 2T, …, aperiodic, or undetermined when the sequence is too short), judged against a noise floor plus a relative part;
 //! * [`regime`] — no-impact / single-sided / double-sided impact regime of the backlash contact;
 //! * [`dynamic_factor`] — peak mesh force over the static mesh force.
 
@@ -17,7 +17,7 @@ pub mod regime;
 pub mod spectrum;
 pub mod stats;
 
-pub use poincare::{classify_periodicity, Periodicity};
+pub use poincare::{classify_periodicity, find_period, PeriodTolerance, Periodicity};
 pub use regime::{contact_statistics, ContactCounts, ContactStatistics, ImpactRegime};
 pub use spectrum::{amplitude_spectrum, refine_peak, RefinedPeak, Spectrum, Window};
 pub use stats::SignalStats;

@@ -3,6 +3,26 @@
 //! The section samples the state (δ, δ̇) once per forcing period T (e.g. every mesh period, or
 //! every revolution of the eccentric gear). A period-n response (nT) returns to the same point
 //! every n samples; a quasi-periodic or chaotic one never does.
+//!
+//! # When two section points are "the same"
+//! A computed response repeats only up to the integrator's error and the residue of the decayed
+//! transient, so points n apart match if, for each coordinate j (δ [m], δ̇ [m/s]),
+//!
+//! `|p[k+n][j] − p[k][j]| ≤ floor_j + rel · scale_j`,
+//!
+//! * `floor_j`, the **noise floor**, is what the integration cannot resolve. The caller derives
+//!   it from the integration tolerance (see `sweep::steady`: a few × (atol + rtol·max|δ|) for δ,
+//!   the same scaled by the mesh circular frequency for δ̇), so a linear, periodically forced
+//!   response whose points scatter at the solver's own noise is periodic, however small its
+//!   spread;
+//! * `rel · scale_j`, the **relative part**, allows the residue of a transient that has decayed
+//!   to a small fraction of the size of the motion: `scale_j` is the peak-to-peak of coordinate
+//!   j over the whole kept window (or, where only the section is known, the spread max − min of
+//!   the section points). The static offset of δ does not count: a 1T response with a residue of
+//!   1e-3 of its own vibration is 1T, whatever the load.
+//!
+//! Neither part hides a genuine n-cycle: its points differ by a share of the motion far above
+//! `rel` (1e-3 by default) and by far more than the solver's noise.
 
 use super::AnalysisError;
 use serde::Serialize;
@@ -16,42 +36,152 @@ pub enum Periodicity {
         /// Smallest repeat, in forcing periods.
         period: usize,
     },
-    /// No repeat up to the largest period tested.
+    /// No repeat up to the largest period asked for; every such period was tested.
     QuasiPeriodicOrChaotic,
+    /// No repeat among the periods the sequence is long enough to test (each cycle twice),
+    /// which are fewer than those asked for: a longer period is possible.
+    Undetermined {
+        /// Largest period tested, in forcing periods.
+        tested_up_to: usize,
+    },
 }
 
 impl Periodicity {
-    /// `"1T"`, `"2T"`, … for periodic responses, `"aperiodic"` otherwise.
+    /// `"1T"`, `"2T"`, … for periodic responses (in forcing periods), `"aperiodic"`, or
+    /// `"no period up to 46T"`.
     pub fn label(&self) -> String {
         match self {
             Periodicity::Periodic { period } => format!("{period}T"),
             Periodicity::QuasiPeriodicOrChaotic => "aperiodic".to_string(),
+            Periodicity::Undetermined { tested_up_to } => {
+                format!("no period up to {tested_up_to}T")
+            }
         }
     }
 }
 
-/// Smallest n ≤ `max_period` with `|p[k+n][j] − p[k][j]| ≤ rel_tol · scale_j` for every k and both
-/// coordinates j, where `points` are successive Poincaré samples (δ [m], δ̇ [m/s]).
+/// When two section points match; see the [module docs](self).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeriodTolerance {
+    /// Noise floor of δ [m].
+    pub floor_dte_m: f64,
+    /// Noise floor of δ̇ [m/s].
+    pub floor_dte_rate_m_per_s: f64,
+    /// Relative part [-], × the scales below.
+    pub rel: f64,
+    /// Size of the motion of δ the relative part refers to [m].
+    pub scale_dte_m: f64,
+    /// Size of the motion of δ̇ the relative part refers to [m/s].
+    pub scale_dte_rate_m_per_s: f64,
+}
+
+impl PeriodTolerance {
+    /// A noise floor `floor` (δ [m], δ̇ [m/s]) and a relative part on the spread of `points`.
+    pub fn for_points(points: &[[f64; 2]], floor: [f64; 2], rel: f64) -> Self {
+        let spread = |j: usize| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[j]), hi.max(p[j]))
+                });
+            (hi - lo).max(0.0)
+        };
+        Self {
+            floor_dte_m: floor[0],
+            floor_dte_rate_m_per_s: floor[1],
+            rel,
+            scale_dte_m: spread(0),
+            scale_dte_rate_m_per_s: spread(1),
+        }
+    }
+
+    /// The largest difference accepted, per coordinate.
+    pub fn limits(&self) -> [f64; 2] {
+        [
+            self.floor_dte_m + self.rel * self.scale_dte_m,
+            self.floor_dte_rate_m_per_s + self.rel * self.scale_dte_rate_m_per_s,
+        ]
+    }
+
+    fn check(&self) -> Result<(), AnalysisError> {
+        let bad = |name, value| AnalysisError::InvalidParameter {
+            name,
+            value,
+            allowed: "a finite number ≥ 0",
+        };
+        for (name, v) in [
+            ("rel_tol", self.rel),
+            ("floor_dte_m", self.floor_dte_m),
+            ("floor_dte_rate_m_per_s", self.floor_dte_rate_m_per_s),
+            ("scale_dte_m", self.scale_dte_m),
+            ("scale_dte_rate_m_per_s", self.scale_dte_rate_m_per_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(name, v));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Smallest n ≤ `max_period` with every pair of points n apart matching under `tol` (see the
+/// [module docs](self)); `points` are successive Poincaré samples (δ [m], δ̇ [m/s]).
 ///
-/// `scale_j = max(spread_j, magnitude_j)`: the spread `max − min` of coordinate j over the sequence,
-/// floored by its largest magnitude `max |p[k][j]|`. The floor makes a fixed point with round-off
-/// scatter Period 1 (its spread is the scatter itself); it does not hide a genuine n-cycle unless
-/// the cycle's spread is below `rel_tol` × the coordinate's magnitude. A coordinate that is pure
-/// scatter about exactly zero cannot be told from chaos on its own scale — choose a section phase
-/// at which δ̇ does not vanish.
-///
-/// Period n is tested only if the sequence holds each cycle point twice (`points.len() ≥ 2n`);
-/// a sequence with no repeat among the testable periods is [`Periodicity::QuasiPeriodicOrChaotic`].
+/// Period n is tested only if the sequence holds each cycle point twice (`points.len() ≥ 2n`).
+/// Without a repeat the result is [`Periodicity::QuasiPeriodicOrChaotic`] if every n ≤
+/// `max_period` was testable, else [`Periodicity::Undetermined`].
 ///
 /// # Errors
 /// [`AnalysisError::TooShort`] for fewer than 2 points, [`AnalysisError::NonFinite`] for a NaN or
-/// infinite coordinate, [`AnalysisError::InvalidParameter`] for `max_period == 0` or `rel_tol`
-/// not finite and ≥ 0.
+/// infinite coordinate, [`AnalysisError::InvalidParameter`] for `max_period == 0` or a
+/// tolerance that is not finite and ≥ 0.
+pub fn find_period(
+    points: &[[f64; 2]],
+    max_period: usize,
+    tol: &PeriodTolerance,
+) -> Result<Periodicity, AnalysisError> {
+    check_points(points)?;
+    if max_period == 0 {
+        return Err(AnalysisError::InvalidParameter {
+            name: "max_period",
+            value: 0.0,
+            allowed: "an integer ≥ 1",
+        });
+    }
+    tol.check()?;
+    let limit = tol.limits();
+    let largest_testable = max_period.min(points.len() / 2);
+    let repeats = |n: usize| {
+        points
+            .iter()
+            .zip(&points[n..])
+            .all(|(a, b)| (b[0] - a[0]).abs() <= limit[0] && (b[1] - a[1]).abs() <= limit[1])
+    };
+    Ok(match (1..=largest_testable).find(|&n| repeats(n)) {
+        Some(period) => Periodicity::Periodic { period },
+        None if largest_testable == max_period => Periodicity::QuasiPeriodicOrChaotic,
+        None => Periodicity::Undetermined {
+            tested_up_to: largest_testable,
+        },
+    })
+}
+
+/// [`find_period`] with a purely relative tolerance: `rel_tol` × the spread of the points plus
+/// `rel_tol` × their largest magnitude, which stands in for a noise floor (a fixed point with
+/// round-off scatter is period 1). For sequences whose noise level is not known (synthetic
+/// maps, tests).
 pub fn classify_periodicity(
     points: &[[f64; 2]],
     max_period: usize,
     rel_tol: f64,
 ) -> Result<Periodicity, AnalysisError> {
+    check_points(points)?;
+    let mag = |j: usize| rel_tol * points.iter().fold(0.0_f64, |m, p| m.max(p[j].abs()));
+    let tol = PeriodTolerance::for_points(points, [mag(0), mag(1)], rel_tol);
+    find_period(points, max_period, &tol)
+}
+
+fn check_points(points: &[[f64; 2]]) -> Result<(), AnalysisError> {
     if points.len() < 2 {
         return Err(AnalysisError::TooShort {
             what: "Poincaré points",
@@ -74,43 +204,7 @@ pub fn classify_periodicity(
             value,
         });
     }
-    if max_period == 0 {
-        return Err(AnalysisError::InvalidParameter {
-            name: "max_period",
-            value: 0.0,
-            allowed: "an integer ≥ 1",
-        });
-    }
-    if !(rel_tol.is_finite() && rel_tol >= 0.0) {
-        return Err(AnalysisError::InvalidParameter {
-            name: "rel_tol",
-            value: rel_tol,
-            allowed: "a finite number ≥ 0",
-        });
-    }
-
-    let mut tol = [0.0; 2];
-    for (j, t) in tol.iter_mut().enumerate() {
-        let (mut lo, mut hi, mut mag) = (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64);
-        for p in points {
-            lo = lo.min(p[j]);
-            hi = hi.max(p[j]);
-            mag = mag.max(p[j].abs());
-        }
-        *t = rel_tol * (hi - lo).max(mag);
-    }
-
-    let largest_testable = max_period.min(points.len() / 2);
-    let repeats = |n: usize| {
-        points
-            .iter()
-            .zip(&points[n..])
-            .all(|(a, b)| (b[0] - a[0]).abs() <= tol[0] && (b[1] - a[1]).abs() <= tol[1])
-    };
-    Ok(match (1..=largest_testable).find(|&n| repeats(n)) {
-        Some(period) => Periodicity::Periodic { period },
-        None => Periodicity::QuasiPeriodicOrChaotic,
-    })
+    Ok(())
 }
 
 #[cfg(test)]
@@ -212,6 +306,35 @@ mod tests {
         assert_eq!(
             classify_periodicity(&orbit(3.5), 32, 1e-6).unwrap(),
             Periodicity::Periodic { period: 4 }
+        );
+    }
+
+    #[test]
+    fn a_noise_floor_makes_scatter_periodic_and_a_short_sequence_undetermined() {
+        // Scatter of 1e-8 relative (6e-13 m, 2e-14 m/s) about a fixed point: the spread is the
+        // scatter itself, so a purely relative tolerance on the spread never accepts it …
+        let pts = cycle(&[[6e-5, 2e-6]], 40, 1e-8);
+        let rel = PeriodTolerance::for_points(&pts, [0.0; 2], 1e-3);
+        assert_eq!(
+            find_period(&pts, 8, &rel).unwrap(),
+            Periodicity::QuasiPeriodicOrChaotic
+        );
+        // … a noise floor above the scatter does.
+        let tol = PeriodTolerance::for_points(&pts, [1e-11, 1e-7], 1e-3);
+        assert_eq!(
+            find_period(&pts, 8, &tol).unwrap(),
+            Periodicity::Periodic { period: 1 }
+        );
+        // A 23-cycle in a 30-point sequence cannot be tested: undetermined, not aperiodic.
+        let ring: Vec<[f64; 2]> = (0..23)
+            .map(|k| [1e-5 * (k as f64).sin(), 1e-3 * (k as f64).cos()])
+            .collect();
+        let p = find_period(&cycle(&ring, 30, 0.0), 23, &tol).unwrap();
+        assert_eq!(p, Periodicity::Undetermined { tested_up_to: 15 });
+        assert_eq!(p.label(), "no period up to 15T");
+        assert_eq!(
+            find_period(&cycle(&ring, 46, 0.0), 23, &tol).unwrap(),
+            Periodicity::Periodic { period: 23 }
         );
     }
 

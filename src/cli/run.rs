@@ -21,12 +21,14 @@ pub struct Args {
     /// Poincaré section: once per mesh period, pinion or gear revolution.
     #[arg(long, value_enum, default_value = "mesh")]
     section: Section,
-    /// Relative tolerance of the period detection.
+    /// Relative part of the period tolerance, × the spread of δ and δ̇ over the section (added to
+    /// a noise floor of 10 × the integrator's tolerance).
     #[arg(long, default_value_t = 1e-3)]
     period_tol: f64,
-    /// Largest period detected, in section periods.
-    #[arg(long, default_value_t = 16)]
-    max_period: usize,
+    /// Largest period detected, in section periods [default: the longest the case can have —
+    /// z_i mesh periods for an eccentric gear i, lcm(z1, z2) for two — and at least 16].
+    #[arg(long)]
+    max_period: Option<usize>,
     /// Also draw time_history, spectrum, phase_portrait and poincare_map (.svg, .png; ~1 s).
     #[arg(long)]
     plots: bool,
@@ -77,7 +79,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             reason: "a finite number ≥ 0".into(),
         });
     }
-    if args.max_period == 0 {
+    if args.max_period == Some(0) {
         return Err(CliError::Flag {
             flag: "--max-period",
             value: "0".into(),
@@ -132,7 +134,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         rec.samples.len(),
         summary.dte.min,
         summary.dte.max,
-        st.period_label,
+        st.period.period_label,
         st.contact.regime.name(),
         st.contact.impacts_per_mesh_period,
         end.statistics.accepted_steps,

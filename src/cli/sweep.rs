@@ -68,12 +68,14 @@ pub struct Args {
     /// Poincaré section: once per mesh period, pinion or gear revolution.
     #[arg(long, value_enum, default_value = "mesh")]
     section: Section,
-    /// Relative tolerance of the period detection.
+    /// Relative part of the period tolerance, × the spread of δ and δ̇ over the section (added to
+    /// a noise floor of 10 × the integrator's tolerance).
     #[arg(long, default_value_t = 1e-3)]
     period_tol: f64,
-    /// Largest period detected, in section periods.
-    #[arg(long, default_value_t = 16)]
-    max_period: usize,
+    /// Largest period detected, in section periods [default: the longest each point's case can
+    /// have — z_i mesh periods for an eccentric gear i, lcm(z1, z2) for two — and at least 16].
+    #[arg(long)]
+    max_period: Option<usize>,
     /// Output folder: points.csv, poincare.csv, sweep.json, points.journal and the plots.
     #[cfg_attr(
         feature = "parquet",
@@ -233,7 +235,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     if !(args.period_tol.is_finite() && args.period_tol >= 0.0) {
         return Err(flag("--period-tol", args.period_tol, "a finite number ≥ 0"));
     }
-    if args.max_period == 0 {
+    if args.max_period == Some(0) {
         return Err(flag("--max-period", 0, "at least 1"));
     }
     if args.mesh_periods == Some(0) {

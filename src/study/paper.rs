@@ -22,9 +22,7 @@
 //! Each claim is judged by a pure function of the numbers ([`judge_claim1`], [`judge_claim2`],
 //! [`judge_claim3`]) against the [`Tolerances`], which the report states.
 
-use crate::analysis::{
-    amplitude_spectrum, classify_periodicity, AnalysisError, SignalStats, Spectrum, Window,
-};
+use crate::analysis::{amplitude_spectrum, AnalysisError, SignalStats, Spectrum, Window};
 use crate::case::{Case, CaseError, CaseFile};
 use crate::dynamics::{natural_modes, DerivedQuantities};
 use crate::integrator::IntegrationError;
@@ -497,9 +495,15 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         .step_by(n)
         .map(|s| [s.mesh.dte, s.mesh.dte_rate])
         .collect();
-    let poincare = classify_periodicity(&section, 8.min(section.len() / 2).max(1), 1e-4)
-        .map(|p| p.label())
-        .unwrap_or_else(|_| "too short".into());
+    // The case's own period search (eccentric runs repeat once per revolution: 23T, 47T).
+    let poincare = crate::sweep::steady::period_of(
+        &crate::sweep::steady::PeriodContext::of(&sim),
+        &crate::sweep::steady::PeriodTest::default(),
+        &section,
+        crate::sweep::steady::window_p2p(&rec.samples),
+    )
+    .map(|p| p.period_label)
+    .unwrap_or_else(|_| "too short".into());
     Ok(RunResult {
         spec: *spec,
         t: rec.samples.iter().map(|s| s.t).collect(),

@@ -3,7 +3,7 @@
 //!
 //! Each file is made from exactly the rows of its CSV, parsed back, so the two always agree:
 //! same columns in the same order, same rows in the same order (by `point`). Types:
-//! - `point`, `impacts`, `poincare_points`, `steps`: INT64;
+//! - `point`, `impacts`, `period_mesh_periods`, `poincare_points`, `steps`: INT64;
 //! - `direction`, `status`, `regime`, `period`, `error`: UTF8 strings;
 //! - everything else (the swept keys, `mesh_frequency_hz`, the DTE and force statistics, the
 //!   fractions, `dte`, `dte_rate`): DOUBLE, bit-identical to the f64 the CSV text round-trips to
@@ -40,7 +40,7 @@ pub(super) enum Kind {
 pub(super) fn kind(name: &str) -> (Kind, bool) {
     let nullable = STATS.contains(&name);
     let kind = match name {
-        "point" | "impacts" | "poincare_points" | "steps" => Kind::Int,
+        "point" | "impacts" | "period_mesh_periods" | "poincare_points" | "steps" => Kind::Int,
         "direction" | "status" | "regime" | "period" | "error" => Kind::Text,
         // The swept keys are `section.key`, so they cannot collide with the names above.
         _ => Kind::Float,

@@ -215,7 +215,7 @@ pub fn write_run_plots(dir: &Path, rec: &Recorder, a: &RunAnalysis) -> Result<()
         format!(
             "Poincaré map, once per {} period: {}",
             a.summary.stats.period_test.section.name(),
-            a.summary.stats.period_label
+            a.summary.stats.period.period_label
         ),
         "DTE δ [µm]",
         "DTE rate δ̇ [m/s]",

@@ -15,14 +15,40 @@
 //! mesh section exactly at the start of a double-tooth zone.
 //!
 //! # Period and tolerance
-//! [`classify_periodicity`] tests n = 1 … `max_period` with relative tolerance `rel_tol` on the
-//! spread of each coordinate (δ, δ̇): defaults 16 and 1e-3, comfortably above the integrator's
-//! error (rtol 1e-8) and the residue of a decayed transient, far below a genuine 2T splitting.
+//! [`find_period`] tests every period n = 1 … `max_period` section periods. The periods a case
+//! can have set the default: a gear i with a mass eccentricity (ρ_i ≠ 0) forces the pair once
+//! per revolution, z_i mesh periods; with both gears eccentric the pattern repeats after the
+//! hunting-tooth period lcm(z1, z2) mesh periods. The default `max_period` is the longest of
+//! these (and at least 16, for subharmonics), in section periods; `--max-period` overrides it.
+//! A period longer than half the section sequence cannot be tested (each cycle must be seen
+//! twice); a run with no repeat among fewer periods than asked for is
+//! [`Periodicity::Undetermined`] ("no period up to 46T"), not aperiodic.
+//!
+//! Points match if they differ by at most a noise floor plus a relative part (see
+//! [`crate::analysis::poincare`]). The noise floor is [`NOISE_FACTOR`] × the integrator's own
+//! tolerance on the DTE, `atol + rtol·max|δ|` [m], and for δ̇ the same with atol scaled by a
+//! circular frequency ω, `atol·ω + rtol·max|δ̇|` [m/s] — the weights the integrator itself gives
+//! displacements and velocities (it scales by the mesh circular frequency ω_m = 2π f_m). Here
+//! ω = max(ω_m, √(k̄/m_e)): the integration error rings at the mesh mode, which lies above the
+//! mesh frequency below resonance (10.6 kHz against 1150 Hz in the paper case), so δ̇ scatters
+//! √(k̄/m_e)/ω_m times more than ω_m·(δ's scatter). Measured on the linear, eccentric paper case
+//! (constant stiffness, 1 s transient), the scatter of section points one revolution apart is
+//! 3–6 × the δ tolerance and 2–6 × the δ̇ tolerance at rtol 1e-6 … 1e-8 (atol = 1e-4·rtol), less
+//! at 1e-10; [`NOISE_FACTOR`] = 20 leaves a margin of 3.
+//!
+//! The relative part, `rel_tol` × the peak-to-peak of the coordinate over the kept window
+//! (default 1e-3, `--period-tol`), allows the residue of a decayed transient; a genuine 2T
+//! splitting is far above both. A response whose whole variation is below the noise floor (a
+//! constant-stiffness pair at loose tolerances) is 1T: nothing in it is resolved.
+//!
+//! The period is reported in mesh periods and in revolutions of the pinion and the gear, with
+//! a label such as `23T (1 pinion rev)`.
 
 use crate::analysis::{
-    classify_periodicity, ContactCounts, ContactStatistics, Periodicity, SignalStats,
+    find_period, AnalysisError, ContactCounts, ContactStatistics, PeriodTolerance, Periodicity,
+    SignalStats,
 };
-use crate::dynamics::{MeshState, State};
+use crate::dynamics::{GearPair, MeshState, State};
 use crate::mesh::Contact;
 use crate::simulation::{SampleSink, Simulation};
 use serde::{Deserialize, Serialize};
@@ -63,9 +89,10 @@ impl Section {
 pub struct PeriodTest {
     /// Section.
     pub section: Section,
-    /// Largest period tested, in section periods [-].
-    pub max_period: usize,
-    /// Relative tolerance on each coordinate's spread [-].
+    /// Largest period tested, in section periods [-]; `None`: the longest the case can have
+    /// (see the [module docs](self)).
+    pub max_period: Option<usize>,
+    /// Relative part of the tolerance, × each coordinate's spread [-].
     pub rel_tol: f64,
 }
 
@@ -73,10 +100,226 @@ impl Default for PeriodTest {
     fn default() -> Self {
         Self {
             section: Section::Mesh,
-            max_period: 16,
+            max_period: None,
             rel_tol: 1e-3,
         }
     }
+}
+
+/// Noise floor of the period test in units of the integrator's tolerance on δ and δ̇ (see the
+/// [module docs](self)): 20 × (atol + rtol·|δ|) is 3.3e-11 m in the paper case, a
+/// ten-thousandth of a typical 2T splitting.
+pub const NOISE_FACTOR: f64 = 20.0;
+
+/// Fewest periods tested by default, in section periods (subharmonics up to 16T).
+pub const MIN_DEFAULT_PERIODS: usize = 16;
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// What the period search needs to know about a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodContext {
+    /// Teeth of the pinion and the gear.
+    pub teeth: [u32; 2],
+    /// Whether each gear is eccentric (ρ ≠ 0).
+    pub eccentric: [bool; 2],
+    /// Integrator tolerances: relative [-] and absolute [m].
+    pub rtol: f64,
+    /// Absolute tolerance [m].
+    pub atol: f64,
+    /// Circular frequency at which the integration error rings, max(2π f_m, √(k̄/m_e)) [rad/s].
+    pub noise_circular_frequency: f64,
+}
+
+impl PeriodContext {
+    /// The context of a run of `sim`.
+    pub fn of(sim: &Simulation) -> Self {
+        Self::new(&sim.pair, sim.settings.rtol, sim.settings.atol)
+    }
+
+    /// The context of `pair` integrated at tolerances `rtol`, `atol` [m].
+    pub fn new(pair: &GearPair, rtol: f64, atol: f64) -> Self {
+        Self {
+            teeth: [pair.pinion.teeth, pair.gear.teeth],
+            eccentric: [
+                pair.pinion.eccentricity != 0.0,
+                pair.gear.eccentricity != 0.0,
+            ],
+            rtol,
+            atol,
+            noise_circular_frequency: (std::f64::consts::TAU * pair.mesh_frequency())
+                .max((pair.stiffness.mean() / pair.mesh.equivalent_mass).sqrt()),
+        }
+    }
+
+    /// The longest period the pair can have [mesh periods]: z_i for an eccentric gear i,
+    /// lcm(z1, z2) (the hunting-tooth period) when both are, 1 otherwise.
+    pub fn longest_period(&self) -> u64 {
+        let [z1, z2] = self.teeth.map(u64::from);
+        match self.eccentric {
+            [true, true] => z1 / gcd(z1, z2) * z2,
+            [true, false] => z1,
+            [false, true] => z2,
+            [false, false] => 1,
+        }
+    }
+
+    /// Length of a `section` period [mesh periods].
+    pub fn section_length(&self, section: Section) -> u64 {
+        section.mesh_periods(self.teeth[0], self.teeth[1]) as u64
+    }
+
+    /// Default largest period tested, in periods of `section`: the longest the pair can have,
+    /// and at least [`MIN_DEFAULT_PERIODS`].
+    pub fn default_max_period(&self, section: Section) -> usize {
+        let p = self.section_length(section);
+        (self.longest_period().div_ceil(p) as usize).max(MIN_DEFAULT_PERIODS)
+    }
+
+    /// Noise floor for section `points` and relative part `rel` × `window_p2p` (δ [m], δ̇ [m/s]
+    /// over the kept window); see the [module docs](self).
+    pub fn tolerance(
+        &self,
+        points: &[[f64; 2]],
+        window_p2p: [f64; 2],
+        rel: f64,
+    ) -> PeriodTolerance {
+        let mag = |j: usize| points.iter().fold(0.0_f64, |m, p| m.max(p[j].abs()));
+        let w = self.noise_circular_frequency;
+        PeriodTolerance {
+            floor_dte_m: NOISE_FACTOR * (self.atol + self.rtol * mag(0)),
+            floor_dte_rate_m_per_s: NOISE_FACTOR * (self.atol * w + self.rtol * mag(1)),
+            rel,
+            scale_dte_m: window_p2p[0],
+            scale_dte_rate_m_per_s: window_p2p[1],
+        }
+    }
+
+    fn search(&self, test: &PeriodTest, tested: usize, tol: PeriodTolerance) -> PeriodSearch {
+        let p = self.section_length(test.section);
+        let max = test
+            .max_period
+            .unwrap_or_else(|| self.default_max_period(test.section));
+        PeriodSearch {
+            longest_possible_mesh_periods: self.longest_period(),
+            max_period_mesh_periods: max as u64 * p,
+            tested_up_to_mesh_periods: max.min(tested) as u64 * p,
+            tolerance: tol,
+        }
+    }
+}
+
+/// Revolutions of the pinion and the gear in one period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Revolutions {
+    /// Pinion revolutions (period / z1 mesh periods) [-].
+    pub pinion: f64,
+    /// Gear revolutions (period / z2 mesh periods) [-].
+    pub gear: f64,
+}
+
+/// `23T (1 pinion rev)`, `1081T (47 pinion revs, 23 gear revs)`, `2T`: a period of `m` mesh
+/// periods, with the whole revolutions it makes.
+pub fn period_label(m: u64, z1: u32, z2: u32) -> String {
+    let revs = |z: u32, name: &str| {
+        let n = m / z as u64;
+        (m % z as u64 == 0).then(|| format!("{n} {name} rev{}", if n == 1 { "" } else { "s" }))
+    };
+    let parts: Vec<String> = [revs(z1, "pinion"), revs(z2, "gear")]
+        .into_iter()
+        .flatten()
+        .collect();
+    if parts.is_empty() {
+        format!("{m}T")
+    } else {
+        format!("{m}T ({})", parts.join(", "))
+    }
+}
+
+/// What the period search looked for.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeriodSearch {
+    /// The longest period the case can have [mesh periods].
+    pub longest_possible_mesh_periods: u64,
+    /// Periods asked for: up to this many mesh periods.
+    pub max_period_mesh_periods: u64,
+    /// Periods the window was long enough to test: up to this many mesh periods.
+    pub tested_up_to_mesh_periods: u64,
+    /// Tolerance used.
+    pub tolerance: PeriodTolerance,
+}
+
+/// The period of a section sequence, in every unit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodOutcome {
+    /// In section periods.
+    pub periodicity: Periodicity,
+    /// `23T (1 pinion rev)`, `aperiodic`, `no period up to 46T`.
+    pub period_label: String,
+    /// Period in mesh periods (periodic responses only).
+    pub period_mesh_periods: Option<u64>,
+    /// Period in revolutions of each gear (periodic responses only).
+    pub period_revolutions: Option<Revolutions>,
+    /// What was searched.
+    pub period_search: PeriodSearch,
+}
+
+/// Peak-to-peak of δ [m] and δ̇ [m/s] over `samples`, the scale of the relative tolerance.
+pub fn window_p2p(samples: &[crate::simulation::Sample]) -> [f64; 2] {
+    let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+    for s in samples {
+        for (j, x) in [s.mesh.dte, s.mesh.dte_rate].into_iter().enumerate() {
+            r[j] = [r[j][0].min(x), r[j][1].max(x)];
+        }
+    }
+    r.map(|[lo, hi]| (hi - lo).max(0.0))
+}
+
+/// The period of section `points` of a run described by `ctx`, whose δ and δ̇ span
+/// `window_p2p` over the kept window (see the [module docs](self)).
+///
+/// # Errors
+/// Fewer than 2 points, a non-finite point, `max_period == Some(0)` or a bad `rel_tol`.
+pub fn period_of(
+    ctx: &PeriodContext,
+    test: &PeriodTest,
+    points: &[[f64; 2]],
+    window_p2p: [f64; 2],
+) -> Result<PeriodOutcome, AnalysisError> {
+    let [z1, z2] = ctx.teeth;
+    let p = ctx.section_length(test.section);
+    let max = test
+        .max_period
+        .unwrap_or_else(|| ctx.default_max_period(test.section));
+    let tol = ctx.tolerance(points, window_p2p, test.rel_tol);
+    let periodicity = find_period(points, max, &tol)?;
+    let mesh = match periodicity {
+        Periodicity::Periodic { period } => Some(period as u64 * p),
+        _ => None,
+    };
+    let period_label = match (mesh, periodicity) {
+        (Some(m), _) => period_label(m, z1, z2),
+        (None, Periodicity::Undetermined { tested_up_to }) => {
+            format!("no period up to {}T", tested_up_to as u64 * p)
+        }
+        (None, other) => other.label(),
+    };
+    Ok(PeriodOutcome {
+        periodicity,
+        period_label,
+        period_mesh_periods: mesh,
+        period_revolutions: mesh.map(|m| Revolutions {
+            pinion: m as f64 / z1 as f64,
+            gear: m as f64 / z2 as f64,
+        }),
+        period_search: ctx.search(test, points.len() / 2, tol),
+    })
 }
 
 /// The steady-state statistics of one run over its kept window.
@@ -92,10 +335,10 @@ pub struct SteadyState {
     pub contact: ContactStatistics,
     /// How the period was detected.
     pub period_test: PeriodTest,
-    /// Period of the response on the section.
-    pub periodicity: Periodicity,
-    /// `"1T"`, `"2T"`, …, `"aperiodic"`.
-    pub period_label: String,
+    /// Period of the response: in section periods, as a label, in mesh periods and in
+    /// revolutions, and what was searched.
+    #[serde(flatten)]
+    pub period: PeriodOutcome,
     /// Number of Poincaré points.
     pub poincare_points: usize,
     /// Poincaré points (δ [m], δ̇ [m/s]).
@@ -112,12 +355,15 @@ pub struct SteadySink {
     section_periods: f64,
     static_force: f64,
     test: PeriodTest,
+    period: PeriodContext,
     n: usize,
     mean: f64,
     m2: f64,
     sum_sq: f64,
     min: f64,
     max: f64,
+    rate_min: f64,
+    rate_max: f64,
     force_max: f64,
     separated: usize,
     back: usize,
@@ -141,12 +387,15 @@ impl SteadySink {
             section_periods: p,
             static_force: sim.pair.static_mesh_force(),
             test,
+            period: PeriodContext::of(sim),
             n: 0,
             mean: 0.0,
             m2: 0.0,
             sum_sq: 0.0,
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
+            rate_min: f64::INFINITY,
+            rate_max: f64::NEG_INFINITY,
             force_max: f64::NEG_INFINITY,
             separated: 0,
             back: 0,
@@ -198,16 +447,12 @@ impl SteadySink {
             self.mesh_period,
         )
         .map_err(|e| format!("contact statistics: {e}"))?;
-        let periodicity = if self.poincare.len() >= 2 {
-            classify_periodicity(&self.poincare, self.test.max_period, self.test.rel_tol)
+        let period = if self.poincare.len() >= 2 {
+            let p2p = [self.max - self.min, self.rate_max - self.rate_min];
+            period_of(&self.period, &self.test, &self.poincare, p2p)
                 .map_err(|e| format!("period detection: {e}"))?
         } else {
-            Periodicity::QuasiPeriodicOrChaotic
-        };
-        let period_label = if self.poincare.len() >= 2 {
-            periodicity.label()
-        } else {
-            "too_short".into()
+            too_short(&self.period, &self.test)
         };
         Ok(SteadyState {
             dte,
@@ -219,11 +464,21 @@ impl SteadySink {
             },
             contact,
             period_test: self.test,
-            periodicity,
-            period_label,
+            period,
             poincare_points: self.poincare.len(),
             poincare: self.poincare,
         })
+    }
+}
+
+/// The outcome of a window with fewer than two section points.
+fn too_short(ctx: &PeriodContext, test: &PeriodTest) -> PeriodOutcome {
+    PeriodOutcome {
+        periodicity: Periodicity::Undetermined { tested_up_to: 0 },
+        period_label: "too_short".into(),
+        period_mesh_periods: None,
+        period_revolutions: None,
+        period_search: ctx.search(test, 0, ctx.tolerance(&[], [0.0; 2], test.rel_tol)),
     }
 }
 
@@ -245,6 +500,8 @@ impl SampleSink for SteadySink {
         self.sum_sq += x * x;
         self.min = self.min.min(x);
         self.max = self.max.max(x);
+        self.rate_min = self.rate_min.min(mesh.dte_rate);
+        self.rate_max = self.rate_max.max(mesh.dte_rate);
         self.force_max = self.force_max.max(mesh.force);
         match contact {
             Contact::Drive => self.drive += 1,

@@ -8,7 +8,7 @@ use crate::output::plot::{Figure, Heatmap, Legend, Series, Style};
 use std::collections::HashMap;
 use std::path::Path;
 
-pub(super) const STATS: [&str; 17] = [
+pub(super) const STATS: [&str; 20] = [
     "dte_min",
     "dte_max",
     "dte_mean",
@@ -23,6 +23,9 @@ pub(super) const STATS: [&str; 17] = [
     "impacts",
     "impacts_per_mesh_period",
     "period",
+    "period_mesh_periods",
+    "period_pinion_revs",
+    "period_gear_revs",
     "poincare_points",
     "steps",
     "error",
@@ -114,7 +117,15 @@ impl Columns {
                 v.push(format!("{:e}", s.contact.back_contact_fraction));
                 v.push(s.contact.impacts.to_string());
                 v.push(format!("{:e}", s.contact.impacts_per_mesh_period));
-                v.push(s.period_label.clone());
+                let per = &s.period;
+                v.push(per.period_label.clone());
+                v.push(
+                    per.period_mesh_periods
+                        .map_or(String::new(), |m| m.to_string()),
+                );
+                let revs = per.period_revolutions;
+                v.push(revs.map_or(String::new(), |r| format!("{:e}", r.pinion)));
+                v.push(revs.map_or(String::new(), |r| format!("{:e}", r.gear)));
                 v.push(s.poincare_points.to_string());
                 v.push(st.accepted_steps.to_string());
                 v.push(String::new());

@@ -157,7 +157,7 @@ fn linear_pair_is_period_one_without_impacts_and_follows_the_transfer_function()
     assert_eq!(out.failed, 0);
     let t = read_table(&dir.path().join("points.csv")).unwrap();
     assert!(
-        t.texts("period").iter().all(|p| p == "1T"),
+        t.texts("period").iter().all(|p| p == "23T (1 pinion rev)"),
         "{:?}",
         t.texts("period")
     );
@@ -188,6 +188,53 @@ fn linear_pair_is_period_one_without_impacts_and_follows_the_transfer_function()
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     assert!(hi / lo > 3.0, "{amps:?}");
+}
+
+/// Issue 13, item 1: the subharmonic resonance of the paper pair (mesh frequency near twice the
+/// mesh mode, light damping) is a genuine 2T response, and stays 2T under the noise-floor
+/// tolerance; either side of it the response is 1T.
+#[test]
+fn the_subharmonic_resonance_is_period_two() {
+    let base = case(&["mesh.damping_ratio=0.03"]);
+    let dir = tempfile::tempdir().unwrap();
+    let spec = SweepSpec {
+        mesh_periods: Some(200),
+        transient_periods: Some(300),
+        ..speed_sweep(45000.0, 65000.0, 3, vec![Direction::Independent])
+    };
+    run_to(&spec, &base, dir.path(), RunOptions::default());
+    let t = read_table(&dir.path().join("points.csv")).unwrap();
+    assert_eq!(t.texts("period"), ["1T", "2T", "1T"]);
+    assert_eq!(t.numbers("period_mesh_periods"), [1.0, 2.0, 1.0]);
+    let revs = t.numbers("period_pinion_revs");
+    assert!((revs[1] - 2.0 / 23.0).abs() < 1e-15, "{revs:?}");
+}
+
+/// Issue 13, item 1: the longest period a case can have sets the default search.
+#[test]
+fn the_period_search_covers_every_revolution_and_the_hunting_tooth_period() {
+    use super::steady::{period_label, PeriodContext};
+    let ctx = |sets: &[&str]| {
+        let c = case(sets).resolve().unwrap();
+        PeriodContext::new(&c.pair, c.simulation.rtol, c.simulation.atol)
+    };
+    assert_eq!(ctx(&[]).longest_period(), 1);
+    assert_eq!(ctx(&[]).default_max_period(Section::Mesh), 16);
+    let p = ctx(&["pinion.eccentricity=1e-3"]);
+    assert_eq!(p.longest_period(), 23);
+    assert_eq!(p.default_max_period(Section::Mesh), 23);
+    assert_eq!(ctx(&["gear.eccentricity=1e-3"]).longest_period(), 47);
+    let both = ctx(&["pinion.eccentricity=1e-3", "gear.eccentricity=1e-3"]);
+    assert_eq!(both.longest_period(), 23 * 47);
+    assert_eq!(both.default_max_period(Section::Mesh), 1081);
+    assert_eq!(both.default_max_period(Section::Gear), 23);
+    assert_eq!(period_label(23, 23, 47), "23T (1 pinion rev)");
+    assert_eq!(period_label(94, 23, 47), "94T (2 gear revs)");
+    assert_eq!(
+        period_label(1081, 23, 47),
+        "1081T (47 pinion revs, 23 gear revs)"
+    );
+    assert_eq!(period_label(2, 23, 47), "2T");
 }
 
 fn small_spec(directions: Vec<Direction>) -> SweepSpec {
