@@ -666,3 +666,69 @@ fn a_linear_eccentric_case_is_periodic_not_chaotic() {
         assert_eq!(s["periodicity"]["kind"], "periodic");
     }
 }
+
+/// Issue 13, item 11: `--format npy` writes the same numbers, bit for bit, as a float64 array
+/// with its column names beside it; switching format removes the other format's file.
+#[test]
+fn npy_output_holds_the_csv_numbers_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let o = run_short(&out, &["--format", "npy"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !out.join("timeseries.csv").exists(),
+        "the csv of the earlier run stayed"
+    );
+    let npy = std::fs::read(out.join("timeseries.npy")).unwrap();
+    let names = std::fs::read_to_string(out.join("timeseries.columns.txt")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(names.lines().collect::<Vec<_>>(), header);
+    assert_eq!(&npy[..6], b"\x93NUMPY");
+    let hlen = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    let dict = std::str::from_utf8(&npy[10..10 + hlen]).unwrap();
+    let rows: Vec<&str> = lines.collect();
+    assert!(
+        dict.contains(&format!("'shape': ({}, {})", rows.len(), header.len()))
+            && dict.contains("'descr': '<f8'")
+            && dict.contains("'fortran_order': False"),
+        "{dict}"
+    );
+    let values: Vec<f64> = npy[10 + hlen..]
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(values.len(), rows.len() * header.len());
+    for (r, line) in rows.iter().enumerate() {
+        for (c, cell) in line.split(',').enumerate() {
+            let v = values[r * header.len() + c];
+            let expected = cell.parse::<f64>().unwrap();
+            assert_eq!(v.to_bits(), expected.to_bits(), "row {r} col {c}");
+        }
+    }
+}
+
+/// Issue 13, item 11: the streamed `timeseries.csv` is byte-identical to `{:e}` of the record
+/// (the run's own numbers re-formatted by core::fmt).
+#[test]
+fn timeseries_csv_is_the_core_fmt_form_of_every_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &["--set", "pinion.eccentricity=1e-3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    for line in csv.lines().skip(1) {
+        for cell in line.split(',') {
+            let v: f64 = cell.parse().unwrap();
+            let expected = if cell.contains('e') {
+                format!("{v:e}")
+            } else {
+                format!("{}", v as i64)
+            };
+            assert_eq!(cell, expected);
+        }
+    }
+}

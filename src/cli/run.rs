@@ -1,10 +1,16 @@
-//! `geardyn run CASE --out DIR`: one simulation, written as `timeseries.csv`, `summary.json`
-//! (with its steady-state analysis), `spectrum.csv`, `poincare.csv` and, with `--plots`, the
-//! time history, spectrum, phase portrait and Poincaré map as SVG and PNG.
+//! `geardyn run CASE --out DIR`: one simulation, written as `timeseries.csv` (or, with
+//! `--format npy`, `timeseries.npy` and `timeseries.columns.txt`), `summary.json` (with its
+//! steady-state analysis), `spectrum.csv`, `poincare.csv` and, with `--plots`, the time
+//! history, spectrum, phase portrait and Poincaré map as SVG and PNG.
+//!
+//! The time series is formatted and written on a second thread while the run integrates
+//! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
-use crate::output::{summary::RunSummary, timeseries, write_atomic};
-use crate::simulation::{Recorder, Simulation};
+use crate::output::stream::{sample_slots, write_stream, Format, StreamRecorder, QUEUE};
+use crate::output::timeseries::{self, Columns, PairColumns};
+use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
+use crate::simulation::{Recorder, RunEnd, Simulation};
 use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
@@ -35,25 +41,37 @@ pub struct Args {
     /// Write the output even if it is larger than 1 GB.
     #[arg(long)]
     force: bool,
+    /// Time-series format: csv (text) or npy (float64 rows × columns, with
+    /// timeseries.columns.txt; 8 bytes a number, no formatting — the fast path for long runs).
+    #[arg(long, value_enum, default_value = "csv")]
+    format: Format,
 }
 
 /// Outputs larger than this [bytes] need `--force`.
 const LARGE_OUTPUT: u64 = 1_000_000_000;
 
-/// Refuses a run whose `timeseries.csv` would be enormous, unless `--force`.
-fn check_output_size(case: &crate::case::Case, force: bool) -> Result<(), CliError> {
+/// Refuses a run whose time series would be enormous, unless `--force`.
+fn check_output_size(
+    case: &crate::case::Case,
+    columns: usize,
+    format: Format,
+    force: bool,
+) -> Result<(), CliError> {
     let rows = case.output_samples();
-    let columns = timeseries::header().split(',').count();
-    let bytes = timeseries::estimated_csv_bytes(rows, columns);
+    let bytes = match format {
+        Format::Csv => timeseries::estimated_csv_bytes(rows, columns),
+        Format::Npy => rows.saturating_mul(8 * columns as u64),
+    };
     if bytes <= LARGE_OUTPUT || force {
         return Ok(());
     }
     let memory = rows.saturating_mul(std::mem::size_of::<crate::simulation::Sample>() as u64);
     Err(CliError::Refused(format!(
-        "the run would write about {} of timeseries.csv ({rows} samples × {columns} columns) and \
+        "the run would write about {} of {} ({rows} samples × {columns} columns) and \
          hold about {} of samples in memory; pass --force to write it anyway, or shorten \
          simulation.duration ({} s) or lower simulation.samples_per_mesh_period ({})",
         human_bytes(bytes),
+        format.file_name(),
         human_bytes(memory),
         case.simulation.duration,
         case.simulation.samples_per_mesh_period
@@ -70,8 +88,56 @@ fn human_bytes(b: u64) -> String {
     }
 }
 
-pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    let (file, case, resolved) = args.case.resolve()?;
+/// The run's time series, written while it integrates.
+struct Streamed {
+    rec: Recorder,
+    end: RunEnd,
+    wall: f64,
+    file: AtomicFile,
+}
+
+/// Runs `sim`, recording every sample and writing the time series on a second thread.
+fn run_streaming(
+    sim: &Simulation,
+    columns: &PairColumns<'_>,
+    format: Format,
+    out: &OutputDir,
+) -> Result<Streamed, CliError> {
+    let path = out.join(format.file_name());
+    let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
+    let count = sim.grid(0.0).count;
+    let mut slots = sample_slots(count);
+    let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
+    let mut sink = StreamRecorder::new(&mut slots, tx);
+    let started = Instant::now();
+    let (end, wall, written) = std::thread::scope(|s| {
+        let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
+        let end = sim.run(&mut sink);
+        let wall = started.elapsed().as_secs_f64();
+        sink.close();
+        (end, wall, writer.join())
+    });
+    let end = end?;
+    let file = written
+        .map_err(|_| CliError::Failed("the time-series writer failed".into()))?
+        .map_err(|e| CliError::write(&path, e))?;
+    let events = std::mem::take(&mut sink.events);
+    let delivered = sink.close();
+    drop(sink);
+    slots.truncate(delivered);
+    let rec = Recorder {
+        samples: slots,
+        events,
+    };
+    Ok(Streamed {
+        rec,
+        end,
+        wall,
+        file,
+    })
+}
+
+fn check_flags(args: &Args) -> Result<(), CliError> {
     if !(args.period_tol.is_finite() && args.period_tol >= 0.0) {
         return Err(CliError::Flag {
             flag: "--period-tol",
@@ -86,13 +152,30 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             reason: "at least 1".into(),
         });
     }
-    check_output_size(&case, args.force)?;
-    let out = prepare_out(&args.out, "run")?;
+    Ok(())
+}
+
+/// Writes `text` to `name` in `out`.
+fn write_text(out: &OutputDir, name: &str, text: &[u8]) -> Result<(), CliError> {
+    let path = out.join(name);
+    write_atomic(&path, |w| w.write_all(text)).map_err(|e| CliError::write(&path, e))
+}
+
+pub(super) fn execute(args: &Args) -> Result<(), CliError> {
+    let (file, case, resolved) = args.case.resolve()?;
+    check_flags(args)?;
     let sim = Simulation::new(&case.pair, &case.simulation);
-    let started = Instant::now();
-    let mut rec = Recorder::default();
-    let end = sim.run(&mut rec)?;
-    let wall = started.elapsed().as_secs_f64();
+    let columns = PairColumns {
+        equations: &sim.equations,
+    };
+    check_output_size(&case, columns.names().len(), args.format, args.force)?;
+    let out = prepare_out(&args.out, "run")?;
+    let Streamed {
+        rec,
+        end,
+        wall,
+        file: series,
+    } = run_streaming(&sim, &columns, args.format, &out)?;
     let test = PeriodTest {
         section: args.section,
         max_period: args.max_period,
@@ -104,25 +187,23 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))?
         .with_steady_state(analysis.summary.clone());
 
-    let csv = out.join("timeseries.csv");
-    write_atomic(&csv, |w| {
-        timeseries::write_csv(w, &rec.samples, &sim.equations)
-    })
-    .map_err(|e| CliError::write(&csv, e))?;
+    let series_path = out.join(args.format.file_name());
+    series
+        .commit()
+        .map_err(|e| CliError::write(&series_path, e))?;
+    if args.format == Format::Npy {
+        let names = timeseries::column_names_text(&columns);
+        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
+    }
     let path = out.join("spectrum.csv");
     write_atomic(&path, |w| write_spectrum_csv(w, &analysis))
         .map_err(|e| CliError::write(&path, e))?;
     let path = out.join("poincare.csv");
     write_atomic(&path, |w| write_poincare_csv(w, &analysis))
         .map_err(|e| CliError::write(&path, e))?;
-    let json_path = out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
-    write_atomic(&json_path, |w| {
-        w.write_all(json.as_bytes())
-            .and_then(|_| w.write_all(b"\n"))
-    })
-    .map_err(|e| CliError::write(&json_path, e))?;
+    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
     if args.plots {
         write_run_plots(out.path(), &rec, &analysis)
             .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;

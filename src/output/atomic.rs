@@ -1,7 +1,11 @@
 //! Atomic file output: write to a temporary file in the target's folder, then rename.
 //!
 //! A reader (or a killed run) never sees a half-written file: the target either keeps its old
-//! content or has the complete new one.
+//! content or has the complete new one. Files are not forced to disk (`fsync`): on this kind of
+//! machine one fsync costs 1–10 ms, more than a whole `geardyn run` of the paper case otherwise
+//! takes, and it only matters for a power cut, after which the file system keeps either the old
+//! or the new content of a file replaced by rename (ext4's `auto_da_alloc`, XFS, btrfs) — an
+//! interrupted run is rerun like any other.
 //!
 //! Every file geardyn writes goes through [`write_atomic`], so this is also where the files a
 //! command writes are recorded: an [`OutputDir`](super::OutputDir) registers its folder with
@@ -87,10 +91,8 @@ impl AtomicFile {
         self.tmp.as_file()
     }
 
-    /// Flushes the content to disk, makes the file readable by others and renames it onto
-    /// the target.
+    /// Makes the file readable by others and renames it onto the target.
     pub fn commit(self) -> io::Result<()> {
-        self.tmp.as_file().sync_all()?;
         // Temporary files are created owner-only; results are ordinary files readable by others.
         #[cfg(unix)]
         {

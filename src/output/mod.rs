@@ -2,7 +2,9 @@
 
 pub mod atomic;
 pub mod dir;
+pub mod float;
 pub mod plot;
+pub mod stream;
 pub mod summary;
 pub mod timeseries;
 

@@ -4,6 +4,7 @@
 
 use super::steady::{PeriodTest, SteadySink, SteadyState};
 use crate::analysis::{amplitude_spectrum, AnalysisError, Spectrum, Window};
+use crate::output::float::push_exp;
 use crate::output::plot::{Figure, Legend, Panels, PlotError, Series, Style};
 use crate::simulation::{Recorder, SampleSink, Simulation};
 use serde::Serialize;
@@ -132,16 +133,26 @@ pub fn write_spectrum_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> 
         w,
         "frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m"
     )?;
+    let mut line = Vec::with_capacity(128);
     for (f, amp) in a.spectrum.frequency.iter().zip(&a.spectrum.amplitude) {
-        writeln!(
-            w,
-            "{:e},{:e},{:e},{:e},{:e}",
-            f,
+        line.clear();
+        for (i, x) in [
+            *f,
             f / s.mesh_frequency_hz,
             f / s.pinion_frequency_hz,
             f / s.gear_frequency_hz,
-            amp
-        )?;
+            *amp,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i > 0 {
+                line.push(b',');
+            }
+            push_exp(&mut line, x);
+        }
+        line.push(b'\n');
+        w.write_all(&line)?;
     }
     Ok(())
 }
