@@ -11,7 +11,7 @@
 //! * `run/paper_default` — the whole paper case (0.02 s + 0.08 s, rtol 1e-8, atol 1e-12), with a
 //!   statistics-only sink.
 //!
-//!     cargo bench --bench engine
+//!     cargo bench --features bench --bench engine
 mod common;
 
 use criterion::{criterion_group, criterion_main, Criterion};
