@@ -110,19 +110,18 @@ fn run_streaming(
     let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
     let mut sink = StreamRecorder::new(&mut slots, tx);
     let started = Instant::now();
-    let (end, wall, written) = std::thread::scope(|s| {
+    let (end, wall, delivered, written) = std::thread::scope(|s| {
         let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
-        sink.close();
-        (end, wall, writer.join())
+        let delivered = sink.close();
+        (end, wall, delivered, writer.join())
     });
     let end = end?;
     let file = written
         .map_err(|_| CliError::Failed("the time-series writer failed".into()))?
         .map_err(|e| CliError::write(&path, e))?;
     let events = std::mem::take(&mut sink.events);
-    let delivered = sink.close();
     drop(sink);
     slots.truncate(delivered);
     let rec = Recorder {

@@ -289,8 +289,18 @@ mod tests {
         assert_eq!((out.points, out.failed, out.complete), (12, 4, true));
 
         let nulls = assert_matches_csv(dir.path(), "points");
-        // 4 failed points × 16 empty statistics, 8 good points × an empty error.
-        assert_eq!(nulls, 4 * 16 + 8);
+        // 4 failed points × 19 empty statistics, 8 good points × an empty error, and the three
+        // period columns of each good point without a period.
+        let table = crate::sweep::read_table(&dir.path().join("points.csv")).unwrap();
+        let status = table.texts("status");
+        let no_period = table
+            .texts("period_mesh_periods")
+            .iter()
+            .zip(&status)
+            .filter(|(p, s)| p.is_empty() && *s == "ok")
+            .count();
+        assert_eq!(super::STATS.len(), 20);
+        assert_eq!(nulls, 4 * 19 + 8 + 3 * no_period);
         assert_eq!(assert_matches_csv(dir.path(), "poincare"), 0);
 
         let (schema, rows) = read_parquet(&dir.path().join("points.parquet"));
