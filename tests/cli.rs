@@ -129,8 +129,92 @@ fn check_and_modes_describe_the_paper_pair() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("rigid body"), "{text}");
     let o = geardyn(&["modes", PAPER, "--json"]);
-    let modes: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(modes.as_array().unwrap().len(), 6);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let modes = json["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+}
+
+/// Issue 13, item 10: `check --json` and `modes --json` with unit-bearing keys.
+#[test]
+fn check_and_modes_print_json_with_units() {
+    let o = geardyn(&["check", PAPER, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let check: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(check["case"], "paper");
+    assert_eq!(check["valid"], true);
+    assert!((check["derived"]["contact_ratio"].as_f64().unwrap() - 1.66768).abs() < 1e-5);
+    assert_eq!(check["derived"]["mesh_frequency"].as_f64(), Some(1150.0));
+    assert_eq!(check["window"]["samples"].as_u64(), Some(9200));
+
+    let o = geardyn(&["modes", PAPER, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["units"]["frequency_hz"], "Hz");
+    assert_eq!(json["units"]["shape"]["theta1"], "rad/√kg");
+    assert_eq!(json["units"]["shape"]["x2"], "m/√kg");
+    let modes = json["modes"].as_array().unwrap();
+    assert_eq!(modes[0]["rigid_body"], true);
+    let f: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "{f:?}");
+    // The mesh mode of the README, 10.6 kHz.
+    assert!(f.iter().any(|&x| (x - 10.6e3).abs() < 0.1e3), "{f:?}");
+    let dofs: Vec<&String> = modes[1]["shape"].as_object().unwrap().keys().collect();
+    assert_eq!(dofs, ["theta1", "theta2", "x1", "x2", "y1", "y2"]);
+}
+
+/// Issue 13, item 10: `geardyn init` writes the commented paper case, refuses to overwrite
+/// without `--force` and names unknown templates.
+#[test]
+fn init_writes_a_template_that_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("my-case.toml");
+    let o = geardyn(&["init", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text, std::fs::read_to_string(PAPER).unwrap());
+    assert!(
+        text.lines().filter(|l| l.contains("# ")).count() > 40,
+        "not commented"
+    );
+    let o = geardyn(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = geardyn(&["init", "--template", "paper", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = geardyn(&["init", "--force", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = geardyn(&[
+        "init",
+        "--template",
+        "spur9",
+        dir.path().join("x.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("--template") && err.contains("spur9") && err.contains("paper"),
+        "{err}"
+    );
+    assert!(!dir.path().join("x.toml").exists());
+}
+
+/// Issue 13, item 10: shell completions name the subcommands and their flags.
+#[test]
+fn completions_for_bash_zsh_and_fish() {
+    for shell in ["bash", "zsh", "fish"] {
+        let o = geardyn(&["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", stderr(&o));
+        let text = String::from_utf8(o.stdout).unwrap();
+        // fish writes long flags as `-l max-period`.
+        for word in ["sweep", "max-period", "quiet", "init", "completions"] {
+            assert!(text.contains(word), "{shell} completions lack {word}");
+        }
+    }
+    let o = geardyn(&["completions", "tcsh"]);
+    assert_eq!(o.status.code(), Some(2));
 }
 
 /// Bad input: each case names the exact key in its error, exits non-zero without a panic and
@@ -310,4 +394,341 @@ fn sweep_accepts_negative_values_in_scientific_notation() {
             .starts_with("0,independent,-60,"),
         "{csv}"
     );
+}
+
+fn sweep_small(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        PAPER,
+        "--param",
+        "load.input_torque",
+        "--from",
+        "40",
+        "--to",
+        "60",
+        "--steps",
+        "2",
+        "--mesh-periods",
+        "5",
+        "--transient-periods",
+        "5",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    geardyn(&args)
+}
+
+/// Issue 13, item 7: an `--out` that cannot be used is reported before the simulation, with
+/// exit code 2, naming `--out`, the path and the operating system's reason.
+#[test]
+fn an_unusable_out_folder_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for (out, reason) in [
+        (file.join("out"), "cannot create the folder"),
+        (file.clone(), "not a folder"),
+    ] {
+        // A long run: had it been simulated first, it would take seconds and exit with 1.
+        let o = geardyn(&[
+            "run",
+            PAPER,
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "simulation.duration=5",
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("--out") && err.contains(out.to_str().unwrap()),
+            "{err}"
+        );
+        assert!(err.contains(reason) && err.contains("os error"), "{err}");
+        assert!(!err.contains("geardyn run:"), "it ran: {err}");
+    }
+    // A folder without write permission (not testable as root, who may write anyway).
+    let ro = dir.path().join("read-only");
+    std::fs::create_dir(&ro).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+    if std::fs::write(ro.join("probe"), "x").is_err() {
+        let o = run_short(&ro, &[]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("cannot create a file in it"), "{err}");
+    }
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+/// Issue 13, item 7: a non-integer grid over an integer key is refused up front.
+#[test]
+fn a_sweep_over_an_integer_key_needs_whole_grid_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = geardyn(&[
+        "sweep",
+        PAPER,
+        "--param",
+        "pinion.teeth",
+        "--from",
+        "20",
+        "--to",
+        "25",
+        "--steps",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for text in [
+        "--param",
+        "pinion.teeth",
+        "21.666666666666668",
+        "integer key",
+        "--steps 6",
+    ] {
+        assert!(err.contains(text), "missing {text:?}: {err}");
+    }
+    assert!(!out.exists());
+}
+
+/// Issue 13, item 7: a refused merge leaves no `--out` behind; `--resume` is named once.
+#[test]
+fn a_refused_merge_leaves_no_folder_and_resume_names_itself_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("shard0");
+    let o = sweep_small(&shard, &["--shard", "0/2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let merged = dir.path().join("merged");
+    let o = geardyn(&[
+        "merge",
+        shard.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing"), "{}", stderr(&o));
+    assert!(
+        !merged.exists(),
+        "the refused merge left {}",
+        merged.display()
+    );
+
+    let o = sweep_small(&shard, &["--resume"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.matches("--resume").count(), 2, "{err}");
+    assert_eq!(err.matches(shard.to_str().unwrap()).count(), 1, "{err}");
+}
+
+/// Issue 13, item 8: a run owns the files it writes; a rerun without `--plots` removes the
+/// earlier run's figures and leaves a user's own file alone.
+#[test]
+fn a_rerun_removes_its_own_stale_plots_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &["--plots"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("poincare_map.png").exists());
+    assert!(out.join("time_history.svg").exists());
+    std::fs::write(out.join("my-notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("other.png"), "mine too").unwrap();
+    let o = run_short(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            ".geardyn-manifest.json",
+            "my-notes.txt",
+            "other.png",
+            "poincare.csv",
+            "spectrum.csv",
+            "summary.json",
+            "timeseries.csv"
+        ]
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join(".geardyn-manifest.json")).unwrap())
+            .unwrap();
+    let files = manifest["commands"]["run"]["files"].as_array().unwrap();
+    assert_eq!(files.len(), 4, "{manifest}");
+}
+
+/// Issue 13, item 9: an enormous output is refused with its size unless `--force`.
+#[test]
+fn an_enormous_output_needs_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "simulation.duration=40",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("2.0 GB") && err.contains("--force"), "{err}");
+    assert!(!out.exists());
+}
+
+/// Issue 13, item 10: `--quiet` prints nothing on success.
+#[test]
+fn quiet_prints_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_short(&dir.path().join("out"), &["--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+    let o = sweep_small(&dir.path().join("sweep"), &["-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Issue 13, item 1: an eccentric run repeats once per revolution of the eccentric gear, and
+/// the default search finds it: 23 mesh periods = 1 pinion revolution.
+#[test]
+fn an_eccentric_run_has_the_period_of_one_revolution() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "pinion.eccentricity=3e-3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("23T (1 pinion rev)"), "{}", stderr(&o));
+    let s = &summary(&out)["steady_state"];
+    assert_eq!(s["period_label"], "23T (1 pinion rev)");
+    assert_eq!(s["period_mesh_periods"], 23);
+    assert_eq!(s["period_revolutions"]["pinion"], 1.0);
+    assert!((s["period_revolutions"]["gear"].as_f64().unwrap() - 23.0 / 47.0).abs() < 1e-15);
+    assert_eq!(s["period_search"]["max_period_mesh_periods"], 23);
+    // The gear's revolution (47 mesh periods) cannot be seen twice in 92: undetermined, not chaos.
+    let o = geardyn(&[
+        "run",
+        PAPER,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "gear.eccentricity=3e-3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        summary(&out)["steady_state"]["period_label"],
+        "no period up to 46T"
+    );
+}
+
+/// Issue 13, item 1: a linear, periodically forced case is periodic, although its section
+/// points scatter at the solver's noise (the tolerance has a noise floor).
+#[test]
+fn a_linear_eccentric_case_is_periodic_not_chaotic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    for section in ["pinion", "mesh"] {
+        let o = geardyn(&[
+            "run",
+            PAPER,
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "mesh.model=constant",
+            "--set",
+            "pinion.eccentricity=3e-3",
+            "--section",
+            section,
+            "--set",
+            "simulation.transient=1.0",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = &summary(&out)["steady_state"];
+        assert_eq!(
+            s["period_label"], "23T (1 pinion rev)",
+            "--section {section}"
+        );
+        assert_eq!(s["periodicity"]["kind"], "periodic");
+    }
+}
+
+/// Issue 13, item 11: `--format npy` writes the same numbers, bit for bit, as a float64 array
+/// with its column names beside it; switching format removes the other format's file.
+#[test]
+fn npy_output_holds_the_csv_numbers_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let o = run_short(&out, &["--format", "npy"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !out.join("timeseries.csv").exists(),
+        "the csv of the earlier run stayed"
+    );
+    let npy = std::fs::read(out.join("timeseries.npy")).unwrap();
+    let names = std::fs::read_to_string(out.join("timeseries.columns.txt")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(names.lines().collect::<Vec<_>>(), header);
+    assert_eq!(&npy[..6], b"\x93NUMPY");
+    let hlen = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    let dict = std::str::from_utf8(&npy[10..10 + hlen]).unwrap();
+    let rows: Vec<&str> = lines.collect();
+    assert!(
+        dict.contains(&format!("'shape': ({}, {})", rows.len(), header.len()))
+            && dict.contains("'descr': '<f8'")
+            && dict.contains("'fortran_order': False"),
+        "{dict}"
+    );
+    let values: Vec<f64> = npy[10 + hlen..]
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(values.len(), rows.len() * header.len());
+    for (r, line) in rows.iter().enumerate() {
+        for (c, cell) in line.split(',').enumerate() {
+            let v = values[r * header.len() + c];
+            let expected = cell.parse::<f64>().unwrap();
+            assert_eq!(v.to_bits(), expected.to_bits(), "row {r} col {c}");
+        }
+    }
+}
+
+/// Issue 13, item 11: the streamed `timeseries.csv` is byte-identical to `{:e}` of the record
+/// (the run's own numbers re-formatted by core::fmt).
+#[test]
+fn timeseries_csv_is_the_core_fmt_form_of_every_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_short(&out, &["--set", "pinion.eccentricity=1e-3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    for line in csv.lines().skip(1) {
+        for cell in line.split(',') {
+            let v: f64 = cell.parse().unwrap();
+            let expected = if cell.contains('e') {
+                format!("{v:e}")
+            } else {
+                format!("{}", v as i64)
+            };
+            assert_eq!(cell, expected);
+        }
+    }
 }

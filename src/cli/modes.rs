@@ -1,48 +1,217 @@
-//! `geardyn modes CASE`: natural frequencies and mode shapes of the linearised pair.
+//! `geardyn modes CASE [--json] [--campbell FROM:TO --out DIR]`: natural frequencies and mode
+//! shapes of the drivetrain linearised about its static state (docs/drivetrain.md §3).
+//!
+//! `--json` prints `{case, units, modes: [...]}`; each mode has `frequency_hz`, `rigid_body`,
+//! `mesh_energy_fraction`, `dte_participation_m_per_sqrt_kg` and `shape`, an object keyed by
+//! degree of freedom (`x1`, `y1`, `theta1`, `x2`, `y2`, `theta2` for a MODEL.md-format pair;
+//! `x.<gear>`, `y.<gear>`, `theta.<body>` for a drivetrain), mass-normalised; `units` states the
+//! unit of every key. For a pair the mesh quantities are numbers (MODEL.md's outputs), for a
+//! drivetrain objects keyed by mesh name.
+//!
+//! `--campbell FROM:TO` (rpm of the driving body) also writes `campbell.csv` (the crossings of
+//! every mesh's orders 1–3 with the natural frequencies) and `campbell.svg/.png` into `--out`,
+//! and lists the crossings.
 
-use super::{CaseArgs, CliError};
-use crate::drivetrain::Assembly;
+use super::{prepare_out, CaseArgs, CliError};
+use crate::analysis::campbell::Campbell;
+use crate::case::{Case, CaseFormat};
+use crate::drivetrain::{Assembly, NaturalMode};
+use crate::dynamics::STATE_NAMES;
+use crate::output::write_atomic;
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
 
 /// Arguments of `geardyn modes`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     case: CaseArgs,
-    /// Print JSON instead of a table.
+    /// Print JSON instead of a table (unit-bearing keys, shapes keyed by degree of freedom).
     #[arg(long)]
     json: bool,
+    /// Campbell diagram over this speed range of the driving body [rpm], e.g. 0:6000.
+    #[arg(long, value_name = "FROM:TO")]
+    campbell: Option<String>,
+    /// Output folder of the Campbell diagram.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
-pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    let (_, case, _) = args.case.resolve()?;
-    let modes = Assembly::of_pair(&case.pair).natural_modes();
-    if args.json {
-        let text =
-            serde_json::to_string_pretty(&modes).map_err(|e| CliError::Failed(e.to_string()))?;
-        println!("{text}");
-        return Ok(());
+/// Names of the linearised coordinates.
+fn dof_names(case: &Case, a: &Assembly) -> Vec<String> {
+    match case.format {
+        CaseFormat::Pair => STATE_NAMES[..6].iter().map(|s| s.to_string()).collect(),
+        CaseFormat::Drivetrain => {
+            let all = a.dof_names();
+            a.linearise()
+                .coordinates
+                .iter()
+                .map(|&i| all[i].clone())
+                .collect()
+        }
     }
+}
+
+fn unit(dof: &str) -> &'static str {
+    if dof.starts_with("theta") {
+        "rad/√kg"
+    } else {
+        "m/√kg"
+    }
+}
+
+/// Per-mesh values: a number for a pair, an object keyed by mesh name for a drivetrain.
+fn per_mesh(case: &Case, a: &Assembly, v: &[f64]) -> Value {
+    match case.format {
+        CaseFormat::Pair => json!(v[0]),
+        CaseFormat::Drivetrain => Value::Object(
+            a.drivetrain
+                .meshes
+                .iter()
+                .zip(v)
+                .map(|(m, x)| (m.name.clone(), json!(x)))
+                .collect(),
+        ),
+    }
+}
+
+fn modes_json(case: &Case, a: &Assembly, modes: &[NaturalMode]) -> Value {
+    let dofs = dof_names(case, a);
+    let shape_units: Map<String, Value> =
+        dofs.iter().map(|d| (d.clone(), json!(unit(d)))).collect();
+    let list: Vec<Value> = modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let shape: Map<String, Value> = dofs
+                .iter()
+                .zip(&m.shape)
+                .map(|(d, v)| (d.clone(), json!(v)))
+                .collect();
+            json!({
+                "mode": i,
+                "frequency_hz": m.frequency,
+                "rigid_body": m.rigid_body,
+                "mesh_energy_fraction": per_mesh(case, a, &m.mesh_energy_fraction),
+                "dte_participation_m_per_sqrt_kg": per_mesh(case, a, &m.dte_participation),
+                "shape": shape,
+            })
+        })
+        .collect();
+    let means: Vec<f64> = a
+        .drivetrain
+        .meshes
+        .iter()
+        .map(|m| m.stiffness.mean())
+        .collect();
+    json!({
+        "case": case.name,
+        "mean_mesh_stiffness_n_per_m": per_mesh(case, a, &means),
+        "units": {
+            "mean_mesh_stiffness_n_per_m": "N/m",
+            "frequency_hz": "Hz",
+            "mesh_energy_fraction": "- (share of the strain energy in the mesh spring)",
+            "dte_participation_m_per_sqrt_kg": "m/√kg (DTE per unit modal coordinate)",
+            "shape": shape_units,
+        },
+        "modes": list,
+    })
+}
+
+fn print_table(case: &Case, a: &Assembly, modes: &[NaturalMode]) {
+    let dofs = dof_names(case, a);
     println!(
-        "Modes of {:?} linearised in contact at the mean mesh stiffness {:.5e} N/m, ρ = 0",
-        case.name,
-        case.pair.stiffness.mean()
+        "Modes of {:?} linearised in contact at the mean mesh stiffness, ρ = 0",
+        case.name
     );
-    println!("Shapes are mass-normalised; x, y in m/√kg, θ in rad/√kg. Mesh share: strain energy in the mesh spring.");
-    println!(
-        "{:>4} {:>12} {:>10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11}",
-        "mode", "freq [Hz]", "mesh share", "x1", "y1", "θ1", "x2", "y2", "θ2", "δ/q [m]"
-    );
+    println!("Shapes are mass-normalised; x, y in m/√kg, θ in rad/√kg. Mesh share: strain energy in the mesh springs.");
+    print!("{:>4} {:>12} {:>10}", "mode", "freq [Hz]", "mesh share");
+    for d in &dofs {
+        print!(" {d:>11}");
+    }
+    println!();
     for (i, m) in modes.iter().enumerate() {
         let freq = if m.rigid_body {
             "rigid body".to_string()
         } else {
             format!("{:.3}", m.frequency)
         };
-        print!("{:>4} {:>12} {:>10.4}", i, freq, m.mesh_energy_fraction[0]);
+        let share: f64 = m.mesh_energy_fraction.iter().sum();
+        print!("{i:>4} {freq:>12} {share:>10.4}");
         for v in &m.shape {
             print!(" {v:>11.4e}");
         }
-        println!(" {:>11.4e}", m.dte_participation[0]);
+        println!();
     }
+}
+
+/// `FROM:TO` in rpm, 0 ≤ FROM < TO.
+fn parse_range(text: &str) -> Result<(f64, f64), CliError> {
+    let bad = || CliError::Flag {
+        flag: "--campbell",
+        value: text.to_string(),
+        reason: "FROM:TO in rpm with 0 ≤ FROM < TO, e.g. 0:6000".into(),
+    };
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+fn campbell(args: &Args, a: &Assembly, range: (f64, f64)) -> Result<(), CliError> {
+    let Some(dir) = &args.out else {
+        return Err(CliError::Flag {
+            flag: "--out",
+            value: "(missing)".into(),
+            reason: "--campbell needs an output folder: --out DIR".into(),
+        });
+    };
+    let out = prepare_out(dir, "modes")?;
+    let c = Campbell::of(a, range.0, range.1, 3);
+    let path = out.join("campbell.csv");
+    write_atomic(&path, |w| {
+        writeln!(w, "mode,frequency_hz,mesh,order,speed_rpm")?;
+        for x in &c.crossings {
+            writeln!(
+                w,
+                "{},{:e},{},{},{:e}",
+                x.mode, x.frequency_hz, x.mesh, x.order, x.speed_rpm
+            )?;
+        }
+        Ok(())
+    })
+    .map_err(|e| CliError::write(&path, e))?;
+    c.figure()
+        .save(&out.join("campbell"))
+        .map_err(|e| CliError::Failed(format!("cannot draw the Campbell diagram: {e}")))?;
+    for x in &c.crossings {
+        println!(
+            "{}×f_m of mesh {} crosses mode {} ({:.2} Hz) at {:.1} rpm",
+            x.order, x.mesh, x.mode, x.frequency_hz, x.speed_rpm
+        );
+    }
+    super::finish_out(out)
+}
+
+pub(super) fn execute(args: &Args) -> Result<(), CliError> {
+    let (_, case, _) = args.case.resolve()?;
+    let range = args.campbell.as_deref().map(parse_range).transpose()?;
+    let a = case.assembly()?;
+    let modes = a.natural_modes();
+    if let Some(range) = range {
+        return campbell(args, &a, range);
+    }
+    if args.json {
+        let text = serde_json::to_string_pretty(&modes_json(&case, &a, &modes))
+            .map_err(|e| CliError::Failed(e.to_string()))?;
+        println!("{text}");
+        return Ok(());
+    }
+    print_table(&case, &a, &modes);
     Ok(())
 }

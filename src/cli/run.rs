@@ -1,10 +1,17 @@
-//! `geardyn run CASE --out DIR`: one simulation, written as `timeseries.csv`, `summary.json`
-//! (with its steady-state analysis), `spectrum.csv`, `poincare.csv` and, with `--plots`, the
-//! time history, spectrum, phase portrait and Poincaré map as SVG and PNG.
+//! `geardyn run CASE --out DIR`: one simulation, written as `timeseries.csv` (or, with
+//! `--format npy`, `timeseries.npy` and `timeseries.columns.txt`), `summary.json` (with its
+//! steady-state analysis), `spectrum.csv`, `poincare.csv` and, with `--plots`, the time
+//! history, spectrum, phase portrait and Poincaré map as SVG and PNG.
+//!
+//! The time series is formatted and written on a second thread while the run integrates
+//! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
 
-use super::{create_out_dir, CaseArgs, CliError};
-use crate::output::{summary::RunSummary, timeseries, write_atomic};
-use crate::simulation::{Recorder, Simulation};
+use super::{finish_out, prepare_out, report, CaseArgs, CliError};
+use crate::output::stream::{row_slots, write_stream, Format, StreamRecorder, QUEUE};
+use crate::output::timeseries::{self, Columns};
+use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
+use crate::case::CaseFormat;
+use crate::simulation::{Recorder, RunEnd, Simulation};
 use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
@@ -21,19 +28,110 @@ pub struct Args {
     /// Poincaré section: once per mesh period, pinion or gear revolution.
     #[arg(long, value_enum, default_value = "mesh")]
     section: Section,
-    /// Relative tolerance of the period detection.
+    /// Relative part of the period tolerance, × the spread of δ and δ̇ over the section (added to
+    /// a noise floor of 10 × the integrator's tolerance).
     #[arg(long, default_value_t = 1e-3)]
     period_tol: f64,
-    /// Largest period detected, in section periods.
-    #[arg(long, default_value_t = 16)]
-    max_period: usize,
+    /// Largest period detected, in section periods [default: the longest the case can have —
+    /// z_i mesh periods for an eccentric gear i, lcm(z1, z2) for two — and at least 16].
+    #[arg(long)]
+    max_period: Option<usize>,
     /// Also draw time_history, spectrum, phase_portrait and poincare_map (.svg, .png; ~1 s).
     #[arg(long)]
     plots: bool,
+    /// Write the output even if it is larger than 1 GB.
+    #[arg(long)]
+    force: bool,
+    /// Time-series format: csv (text) or npy (float64 rows × columns, with
+    /// timeseries.columns.txt; 8 bytes a number, no formatting — the fast path for long runs).
+    #[arg(long, value_enum, default_value = "csv")]
+    format: Format,
 }
 
-pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    let (file, case, resolved) = args.case.resolve()?;
+/// Outputs larger than this [bytes] need `--force`.
+const LARGE_OUTPUT: u64 = 1_000_000_000;
+
+/// Refuses a run whose time series would be enormous, unless `--force`.
+fn check_output_size(
+    case: &crate::case::Case,
+    columns: usize,
+    format: Format,
+    force: bool,
+) -> Result<(), CliError> {
+    let rows = case.output_samples();
+    let bytes = match format {
+        Format::Csv => timeseries::estimated_csv_bytes(rows, columns),
+        Format::Npy => rows.saturating_mul(8 * columns as u64),
+    };
+    if bytes <= LARGE_OUTPUT || force {
+        return Ok(());
+    }
+    let memory = rows.saturating_mul(8 * columns as u64);
+    Err(CliError::Refused(format!(
+        "the run would write about {} of {} ({rows} samples × {columns} columns) and \
+         hold about {} of samples in memory; pass --force to write it anyway, or shorten \
+         simulation.duration ({} s) or lower simulation.samples_per_mesh_period ({})",
+        human_bytes(bytes),
+        format.file_name(),
+        human_bytes(memory),
+        case.simulation.duration,
+        case.simulation.samples_per_mesh_period
+    )))
+}
+
+/// `4.0 MB`, `2.1 GB`.
+fn human_bytes(b: u64) -> String {
+    let b = b as f64;
+    match b {
+        _ if b >= 1e9 => format!("{:.1} GB", b / 1e9),
+        _ if b >= 1e6 => format!("{:.1} MB", b / 1e6),
+        _ => format!("{:.0} kB", b / 1e3),
+    }
+}
+
+/// The run's time series, written while it integrates.
+struct Streamed {
+    rec: Recorder,
+    end: RunEnd,
+    wall: f64,
+    file: AtomicFile,
+}
+
+/// Runs `sim`, recording every sample and writing the time series on a second thread.
+fn run_streaming(
+    sim: &Simulation,
+    columns: &Columns,
+    format: Format,
+    out: &OutputDir,
+) -> Result<Streamed, CliError> {
+    let path = out.join(format.file_name());
+    let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
+    let count = sim.grid(0.0).count;
+    let mut slots = row_slots(count, columns.0.len());
+    let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
+    let mut sink = StreamRecorder::new(&sim.assembly, columns, &mut slots, tx);
+    let started = Instant::now();
+    let (end, wall, written) = std::thread::scope(|s| {
+        let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
+        let end = sim.run(&mut sink);
+        let wall = started.elapsed().as_secs_f64();
+        sink.close();
+        (end, wall, writer.join())
+    });
+    let end = end?;
+    let file = written
+        .map_err(|_| CliError::Failed("the time-series writer failed".into()))?
+        .map_err(|e| CliError::write(&path, e))?;
+    let rec = std::mem::take(&mut sink.record);
+    Ok(Streamed {
+        rec,
+        end,
+        wall,
+        file,
+    })
+}
+
+fn check_flags(args: &Args) -> Result<(), CliError> {
     if !(args.period_tol.is_finite() && args.period_tol >= 0.0) {
         return Err(CliError::Flag {
             flag: "--period-tol",
@@ -41,18 +139,38 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             reason: "a finite number ≥ 0".into(),
         });
     }
-    if args.max_period == 0 {
+    if args.max_period == Some(0) {
         return Err(CliError::Flag {
             flag: "--max-period",
             value: "0".into(),
             reason: "at least 1".into(),
         });
     }
-    let sim = Simulation::new(&case.pair, &case.simulation);
-    let started = Instant::now();
-    let mut rec = Recorder::default();
-    let end = sim.run(&mut rec)?;
-    let wall = started.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// Writes `text` to `name` in `out`.
+fn write_text(out: &OutputDir, name: &str, text: &[u8]) -> Result<(), CliError> {
+    let path = out.join(name);
+    write_atomic(&path, |w| w.write_all(text)).map_err(|e| CliError::write(&path, e))
+}
+
+pub(super) fn execute(args: &Args) -> Result<(), CliError> {
+    let (file, case, resolved) = args.case.resolve()?;
+    check_flags(args)?;
+    let sim = case.simulation()?;
+    let columns = match case.format {
+        CaseFormat::Pair => Columns::pair(),
+        CaseFormat::Drivetrain => Columns::drivetrain(&sim.assembly),
+    };
+    check_output_size(&case, columns.0.len(), args.format, args.force)?;
+    let out = prepare_out(&args.out, "run")?;
+    let Streamed {
+        rec,
+        end,
+        wall,
+        file: series,
+    } = run_streaming(&sim, &columns, args.format, &out)?;
     let test = PeriodTest {
         section: args.section,
         max_period: args.max_period,
@@ -64,42 +182,40 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))?
         .with_steady_state(analysis.summary.clone());
 
-    create_out_dir(&args.out)?;
-    let csv = args.out.join("timeseries.csv");
-    write_atomic(&csv, |w| {
-        timeseries::write_csv(w, &rec, &sim.assembly, &timeseries::Columns::pair())
-    })
-    .map_err(|e| CliError::write(&csv, e))?;
-    let path = args.out.join("spectrum.csv");
+    let series_path = out.join(args.format.file_name());
+    series
+        .commit()
+        .map_err(|e| CliError::write(&series_path, e))?;
+    if args.format == Format::Npy {
+        let names = columns.names_text();
+        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
+    }
+    let path = out.join("spectrum.csv");
     write_atomic(&path, |w| write_spectrum_csv(w, &analysis))
         .map_err(|e| CliError::write(&path, e))?;
-    let path = args.out.join("poincare.csv");
+    let path = out.join("poincare.csv");
     write_atomic(&path, |w| write_poincare_csv(w, &analysis))
         .map_err(|e| CliError::write(&path, e))?;
-    let json_path = args.out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
-    write_atomic(&json_path, |w| {
-        w.write_all(json.as_bytes())
-            .and_then(|_| w.write_all(b"\n"))
-    })
-    .map_err(|e| CliError::write(&json_path, e))?;
+    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
     if args.plots {
-        write_run_plots(&args.out, &rec, &analysis)
+        write_run_plots(out.path(), &rec, &analysis)
             .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
     }
+    finish_out(out)?;
     let st = &analysis.summary.stats;
-    eprintln!(
+    report(format_args!(
         "geardyn run: {} samples, DTE {:.6e} … {:.6e} m, {} ({}, {:.3} impacts/T_m), {} steps in {:.1} ms → {}",
         rec.len(),
         summary.dte.min,
         summary.dte.max,
-        st.period_label,
+        st.period.period_label,
         st.contact.regime.name(),
         st.contact.impacts_per_mesh_period,
         end.statistics.accepted_steps,
         wall * 1e3,
         args.out.display()
-    );
+    ));
     Ok(())
 }

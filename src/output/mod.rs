@@ -1,8 +1,12 @@
 //! Writing results: atomic files, CSV and JSON tables, plots.
 
 pub mod atomic;
+pub mod dir;
+pub mod float;
 pub mod plot;
+pub mod stream;
 pub mod summary;
 pub mod timeseries;
 
-pub use atomic::{write_atomic, write_bytes_atomic};
+pub use atomic::{record_written, write_atomic, write_bytes_atomic, AtomicFile};
+pub use dir::OutputDir;

@@ -1,4 +1,5 @@
-//! `timeseries.csv`: one row per output-grid sample of the kept window, SI units.
+//! `timeseries.csv` (or `timeseries.npy`): one row per output-grid sample of the kept window,
+//! SI units.
 //!
 //! The columns are a list of [`Column`]s, each naming one quantity of one element.
 //!
@@ -16,12 +17,19 @@
 //! `bearing_fx.<gear>`, `bearing_fy.<gear>` [N]; `torque.<motor>`, `torque.<load>`,
 //! `shaft_torque.<shaft>` [N·m].
 //!
-//! Numbers are written in Rust's shortest round-trip form: a file is identical from run to run.
+//! * CSV: numbers in Rust's shortest round-trip `{:e}` form ([`super::float`]), so a file is
+//!   identical from run to run and every value parses back to the same f64.
+//! * NPY ([`write_npy_header`], [`NpyCells`]): one little-endian float64 2-D array of shape
+//!   (rows, columns), C order — `numpy.load("timeseries.npy")` — with the column names one per
+//!   line in `timeseries.columns.txt`. About 8 bytes a number instead of 20, and no formatting:
+//!   the fast path for long runs.
 
+use super::float::{push_exp, push_int};
 use crate::drivetrain::Assembly;
 use crate::dynamics::STATE_NAMES;
 use crate::simulation::{Recorder, SampleRef};
 use std::io::{self, Write};
+
 
 /// One column of `timeseries.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,6 +169,120 @@ pub fn value(a: &Assembly, s: &SampleRef<'_>, q: Quantity) -> f64 {
     }
 }
 
+/// Where one row's values go.
+pub trait Cells {
+    /// A real number.
+    fn num(&mut self, x: f64);
+    /// An integer (a code such as the contact state).
+    fn int(&mut self, i: i64);
+}
+
+/// CSV cells: comma-separated, shortest round-trip `{:e}` numbers.
+#[derive(Debug, Default)]
+pub struct CsvCells {
+    /// The text written so far.
+    pub buf: Vec<u8>,
+    first: bool,
+}
+
+impl CsvCells {
+    /// An empty buffer of `capacity` bytes.
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            buf: Vec::with_capacity(capacity),
+            first: true,
+        }
+    }
+
+    #[inline]
+    fn sep(&mut self) {
+        if !self.first {
+            self.buf.push(b',');
+        }
+        self.first = false;
+    }
+
+    /// Ends the row.
+    #[inline]
+    pub fn end_row(&mut self) {
+        self.buf.push(b'\n');
+        self.first = true;
+    }
+}
+
+impl Cells for CsvCells {
+    #[inline]
+    fn num(&mut self, x: f64) {
+        self.sep();
+        push_exp(&mut self.buf, x);
+    }
+    #[inline]
+    fn int(&mut self, i: i64) {
+        self.sep();
+        push_int(&mut self.buf, i);
+    }
+}
+
+/// NPY cells: little-endian float64 values.
+#[derive(Debug, Default)]
+pub struct NpyCells {
+    /// The bytes written so far.
+    pub buf: Vec<u8>,
+}
+
+impl Cells for NpyCells {
+    #[inline]
+    fn num(&mut self, x: f64) {
+        self.buf.extend_from_slice(&x.to_le_bytes());
+    }
+    #[inline]
+    fn int(&mut self, i: i64) {
+        self.num(i as f64);
+    }
+}
+
+/// The NPY 1.0 header of a float64 C-order array of `rows` × `columns`.
+pub fn write_npy_header(w: &mut dyn Write, rows: usize, columns: usize) -> io::Result<()> {
+    let dict =
+        format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {columns}), }}");
+    // Magic (6) + version (2) + length (2) + dict + padding + '\n', a multiple of 64 bytes.
+    let len = (10 + dict.len() + 1).div_ceil(64) * 64 - 10;
+    let mut header = dict.into_bytes();
+    header.resize(len - 1, b' ');
+    header.push(b'\n');
+    w.write_all(b"\x93NUMPY\x01\x00")?;
+    w.write_all(&(len as u16).to_le_bytes())?;
+    w.write_all(&header)
+}
+
+
+impl Columns {
+    /// Writes the values of sample `s` into `cells`, one per column (the contact code as an
+    /// integer).
+    #[inline]
+    pub fn row<C: Cells>(&self, a: &Assembly, s: &SampleRef<'_>, cells: &mut C) {
+        for c in &self.0 {
+            match c.quantity {
+                Quantity::Contact(k) => cells.int(s.meshes[k].contact.code() as i64),
+                q => cells.num(value(a, s, q)),
+            }
+        }
+    }
+
+    /// Whether each column holds an integer code.
+    pub fn integer_columns(&self) -> Vec<bool> {
+        self.0
+            .iter()
+            .map(|c| matches!(c.quantity, Quantity::Contact(_)))
+            .collect()
+    }
+
+    /// `timeseries.columns.txt` next to an NPY file: the column names, one per line.
+    pub fn names_text(&self) -> String {
+        self.0.iter().map(|c| format!("{}\n", c.name)).collect()
+    }
+}
+
 /// Writes the recorded samples as CSV with columns `columns`.
 pub fn write_csv(
     w: &mut dyn Write,
@@ -169,25 +291,53 @@ pub fn write_csv(
     columns: &Columns,
 ) -> io::Result<()> {
     writeln!(w, "{}", columns.header())?;
-    let mut line = String::with_capacity(32 * columns.0.len());
+    let mut cells = CsvCells::with_capacity(1 << 16);
     for s in rec.samples() {
-        use std::fmt::Write as _;
-        line.clear();
-        for (j, c) in columns.0.iter().enumerate() {
-            if j > 0 {
-                line.push(',');
-            }
-            match c.quantity {
-                Quantity::Contact(k) => {
-                    let _ = write!(line, "{}", s.meshes[k].contact.code());
-                }
-                q => {
-                    let _ = write!(line, "{:e}", value(assembly, &s, q));
-                }
-            }
+        columns.row(assembly, &s, &mut cells);
+        cells.end_row();
+        if cells.buf.len() > 1 << 15 {
+            w.write_all(&cells.buf)?;
+            cells.buf.clear();
         }
-        line.push('\n');
-        w.write_all(line.as_bytes())?;
     }
-    Ok(())
+    w.write_all(&cells.buf)
+}
+
+/// Characters per number in `timeseries.csv`, separator included: 19.9 on average in the paper
+/// case (4 016 363 bytes for 9200 rows of 22 columns), rounded up.
+pub const BYTES_PER_NUMBER: u64 = 20;
+
+/// Estimated size [bytes] of a `timeseries.csv` of `rows` rows and `columns` columns.
+pub fn estimated_csv_bytes(rows: u64, columns: usize) -> u64 {
+    rows.saturating_mul(columns as u64 * BYTES_PER_NUMBER + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_a_valid_float64_array_header() {
+        let mut npy = Vec::new();
+        write_npy_header(&mut npy, 3, 2).unwrap();
+        assert_eq!(&npy[..8], b"\x93NUMPY\x01\x00");
+        let hlen = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+        assert_eq!((10 + hlen) % 64, 0);
+        let header = std::str::from_utf8(&npy[10..10 + hlen]).unwrap();
+        assert!(header.contains("'shape': (3, 2)") && header.ends_with('\n'), "{header}");
+    }
+
+    #[test]
+    fn csv_cells_use_the_exp_form() {
+        let mut c = CsvCells::with_capacity(64);
+        for (x, k) in [(5.271504518063e-5, 1), (0.0, 0), (1e8, -1)] {
+            c.num(x);
+            c.int(k);
+            c.end_row();
+        }
+        assert_eq!(
+            String::from_utf8(c.buf).unwrap(),
+            "5.271504518063e-5,1\n0e0,0\n1e8,-1\n"
+        );
+    }
 }

@@ -3,7 +3,7 @@
 //!
 //! Each file is made from exactly the rows of its CSV, parsed back, so the two always agree:
 //! same columns in the same order, same rows in the same order (by `point`). Types:
-//! - `point`, `impacts`, `poincare_points`, `steps`: INT64;
+//! - `point`, `impacts`, `period_mesh_periods`, `poincare_points`, `steps`: INT64;
 //! - `direction`, `status`, `regime`, `period`, `error`: UTF8 strings;
 //! - everything else (the swept keys, `mesh_frequency_hz`, the DTE and force statistics, the
 //!   fractions, `dte`, `dte_rate`): DOUBLE, bit-identical to the f64 the CSV text round-trips to
@@ -40,7 +40,7 @@ pub(super) enum Kind {
 pub(super) fn kind(name: &str) -> (Kind, bool) {
     let nullable = STATS.contains(&name);
     let kind = match name {
-        "point" | "impacts" | "poincare_points" | "steps" => Kind::Int,
+        "point" | "impacts" | "period_mesh_periods" | "poincare_points" | "steps" => Kind::Int,
         "direction" | "status" | "regime" | "period" | "error" => Kind::Text,
         // The swept keys are `section.key`, so they cannot collide with the names above.
         _ => Kind::Float,
@@ -289,8 +289,18 @@ mod tests {
         assert_eq!((out.points, out.failed, out.complete), (12, 4, true));
 
         let nulls = assert_matches_csv(dir.path(), "points");
-        // 4 failed points × 16 empty statistics, 8 good points × an empty error.
-        assert_eq!(nulls, 4 * 16 + 8);
+        // 4 failed points × 19 empty statistics, 8 good points × an empty error, and the three
+        // period columns of each good point without a period.
+        let table = crate::sweep::read_table(&dir.path().join("points.csv")).unwrap();
+        let status = table.texts("status");
+        let no_period = table
+            .texts("period_mesh_periods")
+            .iter()
+            .zip(&status)
+            .filter(|(p, s)| p.is_empty() && *s == "ok")
+            .count();
+        assert_eq!(super::STATS.len(), 20);
+        assert_eq!(nulls, 4 * 19 + 8 + 3 * no_period);
         assert_eq!(assert_matches_csv(dir.path(), "poincare"), 0);
 
         let (schema, rows) = read_parquet(&dir.path().join("points.parquet"));
