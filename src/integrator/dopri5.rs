@@ -195,20 +195,23 @@ fn rk4_step<S: HybridSystem<N>, const N: usize>(
 }
 
 #[inline(always)]
+/// RMS of the weighted error over the first `active` components (the rest is zero padding,
+/// whose zero tolerance would give 0/0).
 fn error_norm<const N: usize>(
     err: &[f64; N],
     y: &[f64; N],
     y_new: &[f64; N],
     rtol: f64,
     atol: &[f64; N],
+    active: usize,
 ) -> f64 {
     let mut sum = 0.0;
-    for i in 0..N {
+    for i in 0..active {
         let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
         let r = err[i] / sk;
         sum += r * r;
     }
-    (sum / N as f64).sqrt()
+    (sum / active as f64).sqrt()
 }
 
 /// Hairer's starting-step estimate.
@@ -223,9 +226,10 @@ fn initial_step<S: HybridSystem<N>, const N: usize>(
     max_step: f64,
     stats: &mut Statistics,
 ) -> f64 {
+    let active = sys.active_states().min(N);
     let mut dnf = 0.0;
     let mut dny = 0.0;
-    for i in 0..N {
+    for i in 0..active {
         let sk = atol[i] + rtol * y[i].abs();
         dnf += (f[i] / sk).powi(2);
         dny += (y[i] / sk).powi(2);
@@ -241,7 +245,7 @@ fn initial_step<S: HybridSystem<N>, const N: usize>(
     sys.derivatives(t + h, &y1, mode, &mut f1);
     stats.rhs_evaluations += 1;
     let mut der2: f64 = 0.0;
-    for i in 0..N {
+    for i in 0..active {
         let sk = atol[i] + rtol * y[i].abs();
         der2 += ((f1[i] - f[i]) / sk).powi(2);
     }
@@ -395,6 +399,7 @@ where
     }
 
     let max_step = options.max_step.min(t_end - t0).max(f64::MIN_POSITIVE);
+    let active = sys.active_states().min(N);
     let (adaptive, rtol, atol) = match options.method {
         Method::Dopri5 { rtol, atol } => (true, rtol, sys.absolute_tolerance(atol)),
         _ => (false, 0.0, [0.0; N]),
@@ -472,7 +477,7 @@ where
             let (y_new, f_new, e, d) = dp5_step(sys, t, &y, &f, &mode, h_try, t_new);
             stats.rhs_evaluations += 6;
             let err = if adaptive {
-                error_norm(&e, &y, &y_new, rtol, &atol)
+                error_norm(&e, &y, &y_new, rtol, &atol, active)
             } else {
                 0.0
             };
