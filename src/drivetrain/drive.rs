@@ -137,7 +137,7 @@ fn table_lookup(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 
 /// The nominal rotation of the driving body: a constant speed, or a set speed that ramps
 /// linearly from `speed` at t = 0 to `ramp.to_speed` at `ramp.time`, then stays.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Reference {
     /// Speed at t = 0 [rad/s].
     pub speed: f64,
