@@ -83,13 +83,62 @@ pub enum CaseError {
     /// The tooth geometry of the energy model is impossible (undercut, pointed tooth, bore
     /// reaching the root circle, interference, contact ratio outside 1–2); the message names
     /// the key, the value and the limit.
-    #[error("{error}")]
+    #[error("{context}{error}")]
     Tooth {
         /// The key to change, e.g. `pinion.profile_shift`.
         key: String,
+        /// Where, for a drivetrain's mesh ("in meshes.m1 (…): "; empty for the pair).
+        context: String,
         /// What the potential-energy model found.
         #[source]
         error: crate::mesh::EnergyError,
+    },
+    /// Sections of both formats in one case.
+    #[error("the case mixes MODEL.md-format sections ({pair}) with drivetrain-format sections ({drivetrain}); write it in one format")]
+    MixedFormats {
+        /// The MODEL.md-format sections given.
+        pair: String,
+        /// The drivetrain-format sections given.
+        drivetrain: String,
+    },
+    /// A key of the other format (`--set pinion.teeth=20` on a drivetrain-format case).
+    #[error("{key} is a {key_format} key, and this case is in the {case_format}; use the keys of its format")]
+    WrongFormat {
+        /// Full key as given.
+        key: String,
+        /// The format the key belongs to ("MODEL.md-format").
+        key_format: &'static str,
+        /// The case's format ("drivetrain format ([gears.NAME], …)").
+        case_format: &'static str,
+    },
+    /// A key that addresses an element the case does not have (`--set gears.nope.mass=1`).
+    #[error("{key} addresses [{kind}.{name}], which this case does not have; its {kind} are: {existing}")]
+    UnknownElement {
+        /// Full key as given.
+        key: String,
+        /// Element table (`gears`).
+        kind: String,
+        /// Element name given.
+        name: String,
+        /// The elements of that kind that exist.
+        existing: String,
+    },
+    /// The elements do not make a drivetrain that can turn (contradictory senses, a body not
+    /// connected, no operating point, too large); the message names the element or key.
+    #[error("{message}")]
+    Drivetrain {
+        /// The element or key to change (`meshes.m3`, `motors.m.breakdown_torque`).
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A command that needs the single pair of a MODEL.md-format case got a drivetrain.
+    #[error("{command} needs a MODEL.md-format case ([pinion], [gear], [geometry], …); case {case:?} is in the drivetrain format")]
+    NeedsPair {
+        /// The command (`geardyn paper`).
+        command: String,
+        /// The case name.
+        case: String,
     },
     /// A required key is absent.
     #[error("{key} is missing; it is required: {expected}")]
@@ -110,7 +159,10 @@ impl CaseError {
             | CaseError::WrongType { key, .. }
             | CaseError::NotAllowed { key, .. }
             | CaseError::Missing { key, .. }
-            | CaseError::Tooth { key, .. } => Some(key),
+            | CaseError::Tooth { key, .. }
+            | CaseError::UnknownElement { key, .. }
+            | CaseError::WrongFormat { key, .. }
+            | CaseError::Drivetrain { key, .. } => Some(key),
             CaseError::UnknownSection { section, .. } => Some(section),
             _ => None,
         }

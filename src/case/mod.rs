@@ -1,17 +1,28 @@
 //! Case files: reading, overriding (`--set`), validating and resolving.
 //!
+//! A case is in one of two formats: MODEL.md's (`[pinion]`, `[gear]`, `[geometry]`, `[mesh]`,
+//! `[bearings]`, `[load]`: one pair, unchanged) or the drivetrain format of DRIVETRAIN.md §4
+//! (`[system]`, `[gears.NAME]`, `[rotors.NAME]`, `[shafts.NAME]`, `[meshes.NAME]`,
+//! `[motors.NAME]`, `[loads.NAME]`); `[case]` and `[simulation]` belong to both, and mixing the
+//! formats is an error. Both resolve to a [`Drivetrain`] (the pair through
+//! [`Drivetrain::from_pair`]), so every command can run either.
+//!
 //! Two stages, as in ripgrep's argument handling:
 //!
-//! 1. [`CaseFile`] holds the raw TOML table of a case file (MODEL.md §6) and its source name.
-//!    Only its structure is checked on the way in — every section and key must be known
-//!    ([`schema::SECTIONS`]) — so `--set` assignments and parameter sweeps can change it freely.
-//! 2. [`CaseFile::resolve`] checks every value (type, finiteness, range, consistency between
-//!    keys), fills in the defaults of MODEL.md §5 and builds the resolved parameter structs of
-//!    [`crate::dynamics`] inside a [`Case`]. Nothing downstream sees an unvalidated value.
+//! 1. [`CaseFile`] holds the raw TOML table of a case file and its source name. Only its
+//!    structure is checked on the way in — every section and key must be in the key table
+//!    ([`schema::KEYS`]), element names valid and unique — so `--set` assignments and parameter
+//!    sweeps can change it freely.
+//! 2. [`CaseFile::resolve`] checks every value (type, finiteness, range, references, consistency
+//!    between keys), fills in the defaults and builds the resolved [`Case`]. Nothing downstream
+//!    sees an unvalidated value. [`CaseFile::resolve_with_warnings`] also returns the values
+//!    outside their usual range ("geometry.module = 2.5 m is outside the usual range …").
 //!
 //! Units are SI; keys ending in `_deg` are in degrees and `_rpm` in revolutions per minute. The
 //! resolved structs are in radians and rad/s. Integers are accepted wherever a real number is
 //! expected; integer keys (`teeth`, `samples_per_mesh_period`, …) must be written as integers.
+//! Keys are addressed as `section.key` (`mesh.damping_ratio`) or, for elements,
+//! `table.NAME.key` (`gears.pinion.eccentricity`).
 //!
 //! [`CaseFile::resolved_table`] writes every key with the value the run uses, defaults included;
 //! derived defaults (inertia ½·m·r², output torque T1·R2/R1, contact ratio, constant stiffness k̄)
@@ -19,18 +30,26 @@
 //!
 //! `cases/paper.toml` is the paper's Table 1 with the MODEL.md §5 defaults written out.
 
+mod drivetrain;
 mod error;
+mod pair;
 mod resolve;
 pub mod schema;
+mod stiffness;
 
 #[cfg(test)]
 mod tests;
 
 pub use error::CaseError;
 pub use resolve::MAX_OUTPUT_SAMPLES;
+pub use schema::key_table_markdown;
+pub use stiffness::ENERGY_TABLE_POINTS;
 
+use crate::drivetrain::{Assembly, Drivetrain, Reference, StartKind};
 use crate::dynamics::{GearPair, SimulationSettings};
 use crate::mesh::EnergyInput;
+use crate::simulation::Simulation;
+use schema::Format;
 use serde::Serialize;
 use std::path::Path;
 use toml::{Table, Value};
@@ -47,19 +66,69 @@ pub struct CaseFile {
     default_name: String,
 }
 
-/// A fully validated case: the gear pair and the run settings, in SI units and radians.
+/// The format of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CaseFormat {
+    /// MODEL.md §6: one pair.
+    Pair,
+    /// DRIVETRAIN.md §4: elements.
+    Drivetrain,
+}
+
+/// A fully validated case: the drivetrain (and, for the MODEL.md format, the pair), its nominal
+/// rotation and the run settings, in SI units and radians.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
     /// Name of the case (`[case] name`, default the file stem).
     pub name: String,
-    /// Physical parameters of the gear pair.
-    pub pair: GearPair,
+    /// The format it was written in.
+    pub format: CaseFormat,
+    /// Physical parameters of the gear pair (MODEL.md-format cases only).
+    pub pair: Option<GearPair>,
+    /// The drivetrain (the pair as a drivetrain for the MODEL.md format).
+    pub drivetrain: Drivetrain,
+    /// Nominal rotation of the driving body (the first motor's): its constant speed, set-speed
+    /// ramp, the operating point of a speed-dependent motor, or its initial speed.
+    pub reference: Reference,
+    /// Speed of the driving body that time-phased meshes follow [rad/s].
+    pub time_speed: f64,
+    /// How the run starts (the pair's `"rest"` is [`StartKind::Nominal`]).
+    pub start: StartKind,
     /// Settings of the run.
     pub simulation: SimulationSettings,
-    /// The tooth geometry and materials, when the stiffness comes from the potential-energy
-    /// model (`mesh.model = "energy"`, or `"fourier"` fitted to it); `geardyn stiffness`
-    /// rebuilds the [`crate::mesh::EnergyModel`] from it for the per-component curves.
+    /// The tooth geometry and materials, when the stiffness (of the grid mesh) comes from the
+    /// potential-energy model (`model = "energy"`, or `"fourier"` fitted to it); `geardyn
+    /// stiffness` rebuilds the [`crate::mesh::EnergyModel`] from it for the per-component curves.
     pub energy: Option<EnergyInput>,
+}
+
+/// A value outside the usual range of its key: the case resolves, the commands say so.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Warning {
+    /// Full key (`geometry.module`).
+    pub key: String,
+    /// The value given, as TOML.
+    pub value: String,
+    /// The whole message ("geometry.module = 2.5 m is outside the usual range …").
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// Everything resolving a case file gives.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The case.
+    pub case: Case,
+    /// Every key with the value the run uses.
+    pub table: Table,
+    /// Values outside their usual range.
+    pub warnings: Vec<Warning>,
 }
 
 impl Case {
@@ -70,10 +139,45 @@ impl Case {
             .expect("cases/paper.toml is a valid case")
     }
 
+    /// The assembled drivetrain (for the pair, [`Assembly::of_pair`]).
+    pub fn assembly(&self) -> Result<Assembly, CaseError> {
+        Assembly::new(&self.drivetrain, self.reference, self.time_speed).map_err(|e| {
+            CaseError::Drivetrain {
+                key: "meshes".into(),
+                message: e.to_string(),
+            }
+        })
+    }
+
+    /// The prepared run (for the pair, exactly [`Simulation::new`]).
+    pub fn simulation(&self) -> Result<Simulation, CaseError> {
+        Ok(Simulation::of(
+            self.assembly()?,
+            &self.simulation,
+            self.start,
+        ))
+    }
+
+    /// Nominal mesh period of the output grid's mesh T_m [s] (the pair's 2π/(z1·ω1)).
+    pub fn mesh_period(&self) -> f64 {
+        match &self.pair {
+            Some(p) => p.mesh_period(),
+            None => self.assembly().map_or(f64::NAN, |a| a.grid_mesh_period()),
+        }
+    }
+
+    /// The pair, for a command that needs a MODEL.md-format case.
+    pub fn pair_for(&self, command: &str) -> Result<&GearPair, CaseError> {
+        self.pair.as_ref().ok_or_else(|| CaseError::NeedsPair {
+            command: command.to_string(),
+            case: self.name.clone(),
+        })
+    }
+
     /// Number of output samples in the kept window, `round(duration·N/T_m)` (MODEL.md §5).
     pub fn output_samples(&self) -> u64 {
         let n = self.simulation.samples_per_mesh_period as f64;
-        (self.simulation.duration * n / self.pair.mesh_period()).round() as u64
+        (self.simulation.duration * n / self.mesh_period()).round() as u64
     }
 }
 
@@ -153,88 +257,178 @@ impl CaseFile {
         self.set_value(key, value)
     }
 
-    /// Sets `section.key` to `value` (used by `--set` and by parameter sweeps). The key must be
-    /// known; the value is checked by [`Self::resolve`].
+    /// Sets `section.key` or `table.NAME.key` to `value` (used by `--set` and by parameter
+    /// sweeps). The key must be in the key table and of the case's format, and an element must
+    /// exist; the value is checked by [`Self::resolve`].
     pub fn set_value(&mut self, key: &str, value: Value) -> Result<(), CaseError> {
-        let (section, name) = split_key(key)?;
-        let spec = schema::section(section).ok_or_else(|| CaseError::UnknownSection {
-            section: section.to_string(),
-            allowed: schema::section_list(),
+        let (path, name) = split_key(key)?;
+        let section_name = schema::section_name(path);
+        let section = schema::section(section_name).ok_or_else(|| CaseError::UnknownSection {
+            section: section_name.to_string(),
+            allowed: schema::section_list(None),
         })?;
-        if schema::key(section, name).is_none() {
-            return Err(CaseError::UnknownKey {
-                key: key.to_string(),
-                section: section.to_string(),
-                allowed: schema::key_list(spec),
-            });
+        let def = schema::key_def(path, name).ok_or_else(|| CaseError::UnknownKey {
+            key: key.to_string(),
+            section: header_name(section),
+            allowed: schema::key_list(section_name),
+        })?;
+        if let Some(format) = format_of(&self.table) {
+            for f in [section.format, def.format] {
+                if f != Format::Both && f != format {
+                    return Err(CaseError::WrongFormat {
+                        key: key.to_string(),
+                        key_format: format_name(f),
+                        case_format: case_format_name(format),
+                    });
+                }
+            }
         }
-        let entry = self
+        let mut target = self
             .table
-            .entry(section.to_string())
+            .entry(section_name.to_string())
             .or_insert_with(|| Value::Table(Table::new()));
-        match entry {
+        if section.elements {
+            let element = &path[section_name.len() + 1..];
+            let existing = match target.as_table() {
+                Some(t) => t.keys().cloned().collect::<Vec<_>>(),
+                None => return Err(not_a_table(section_name, target)),
+            };
+            if !existing.iter().any(|e| e == element) {
+                return Err(CaseError::UnknownElement {
+                    key: key.to_string(),
+                    kind: section_name.to_string(),
+                    name: element.to_string(),
+                    existing: if existing.is_empty() {
+                        "none".into()
+                    } else {
+                        existing.join(", ")
+                    },
+                });
+            }
+            target = &mut target.as_table_mut().expect("a table")[element];
+        }
+        match target {
             Value::Table(t) => {
                 t.insert(name.to_string(), value);
                 Ok(())
             }
-            other => Err(not_a_table(section, other)),
+            other => Err(not_a_table(path, other)),
         }
     }
 
-    /// The current numeric value of `section.key` (integers as f64): the value in the file or set
-    /// since, else the resolved default. `None` for an unknown key, a non-numeric value, or a
-    /// default that cannot be resolved because the case is invalid.
+    /// Sets a numeric key: as an integer when the key table says it is an integer key and the
+    /// value is whole (sweeps over `teeth` get exact integers), else as a float.
+    pub fn set_number(&mut self, key: &str, value: f64) -> Result<(), CaseError> {
+        let (path, name) = split_key(key)?;
+        let integer = matches!(
+            schema::key_def(path, name).map(|d| d.kind),
+            Some(schema::Kind::Integer(..))
+        );
+        if integer && value.fract() == 0.0 && value.abs() < 9.0e15 {
+            self.set_value(key, Value::Integer(value as i64))
+        } else {
+            self.set_value(key, Value::Float(value))
+        }
+    }
+
+    /// The current numeric value of `section.key` / `table.NAME.key` (integers as f64): the
+    /// value in the file or set since, else the resolved default. `None` for an unknown key, a
+    /// non-numeric value, or a default that cannot be resolved because the case is invalid.
     pub fn get_f64(&self, key: &str) -> Option<f64> {
-        let (section, name) = split_key(key).ok()?;
-        schema::key(section, name)?;
+        let (path, name) = split_key(key).ok()?;
+        schema::key_def(path, name)?;
         let numeric = |v: &Value| match v {
             Value::Float(f) => Some(*f),
             Value::Integer(i) => Some(*i as f64),
             _ => None,
         };
-        match self.table.get(section).and_then(|s| s.get(name)) {
+        match value_at(&self.table, path, name) {
             Some(v) => numeric(v),
-            None => numeric(self.resolved_table().ok()?.get(section)?.get(name)?),
+            None => numeric(value_at(&self.resolved_table().ok()?, path, name)?),
         }
     }
 
-    /// Validates every value and builds the resolved [`Case`], with MODEL.md §5 defaults.
+    /// The format of the case (MODEL.md's when it has no section of either).
+    pub fn format(&self) -> CaseFormat {
+        match format_of(&self.table) {
+            Some(Format::Drivetrain) => CaseFormat::Drivetrain,
+            _ => CaseFormat::Pair,
+        }
+    }
+
+    /// Validates every value and builds the resolved [`Case`].
     pub fn resolve(&self) -> Result<Case, CaseError> {
-        self.resolve_both().map(|(case, _)| case)
+        self.resolve_all().map(|r| r.case)
+    }
+
+    /// The resolved case and the values outside their usual range.
+    pub fn resolve_with_warnings(&self) -> Result<(Case, Vec<Warning>), CaseError> {
+        self.resolve_all().map(|r| (r.case, r.warnings))
     }
 
     /// Every key with the value the run uses, defaults included (written to `summary.json`;
     /// parsing it back resolves to the same [`Case`]).
     pub fn resolved_table(&self) -> Result<Table, CaseError> {
-        self.resolve_both().map(|(_, table)| table)
+        self.resolve_all().map(|r| r.table)
     }
 
     /// The resolved case and table together.
     pub fn resolve_both(&self) -> Result<(Case, Table), CaseError> {
-        check_structure(&self.table)?;
+        self.resolve_all().map(|r| (r.case, r.table))
+    }
+
+    /// The resolved case, table and warnings.
+    pub fn resolve_all(&self) -> Result<Resolved, CaseError> {
+        let format = check_structure(&self.table)?;
         let base = Path::new(&self.source)
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_default();
         let mut r = resolve::Resolver::new(&self.table, base);
-        let case = resolve::resolve(&mut r, &self.default_name)?;
-        Ok((case, r.into_table()))
+        let case = resolve::resolve(&mut r, &self.default_name, format)?;
+        let (table, warnings) = r.into_parts();
+        Ok(Resolved {
+            case,
+            table,
+            warnings,
+        })
     }
 }
 
-/// Splits `section.key`.
+/// Splits `section.key` or `table.NAME.key` into the section path (`mesh`, `gears.pinion`) and
+/// the key.
 fn split_key(key: &str) -> Result<(&str, &str), CaseError> {
-    let bad = |reason: &str| CaseError::BadKey {
+    let bad = |reason: String| CaseError::BadKey {
         key: key.to_string(),
-        reason: reason.to_string(),
+        reason,
     };
-    let (section, name) = key
+    let (section, rest) = key
         .split_once('.')
-        .ok_or_else(|| bad("it has no section"))?;
-    if section.is_empty() || name.is_empty() {
-        return Err(bad("the section or the key is empty"));
+        .ok_or_else(|| bad("it has no section".into()))?;
+    if section.is_empty() || rest.is_empty() {
+        return Err(bad("the section or the key is empty".into()));
     }
-    Ok((section, name))
+    if schema::section(section).is_some_and(|s| s.elements) {
+        let Some((element, name)) = rest
+            .split_once('.')
+            .filter(|(e, n)| !e.is_empty() && !n.is_empty())
+        else {
+            return Err(bad(format!(
+                "[{section}.NAME] holds elements: address a key as {section}.NAME.{rest}, e.g. gears.pinion.eccentricity"
+            )));
+        };
+        return Ok((&key[..section.len() + 1 + element.len()], name));
+    }
+    Ok((section, rest))
+}
+
+/// The value at section path `path`, key `name`.
+fn value_at<'t>(table: &'t Table, path: &str, name: &str) -> Option<&'t Value> {
+    let mut t = table;
+    for part in path.split('.') {
+        t = t.get(part)?.as_table()?;
+    }
+    t.get(name)
 }
 
 fn not_a_table(section: &str, value: &Value) -> CaseError {
@@ -246,25 +440,152 @@ fn not_a_table(section: &str, value: &Value) -> CaseError {
     }
 }
 
-/// Every top-level entry is a known section written as a table, and every key in it is known.
-fn check_structure(table: &Table) -> Result<(), CaseError> {
-    for (section, value) in table {
-        let spec = schema::section(section).ok_or_else(|| CaseError::UnknownSection {
-            section: section.clone(),
-            allowed: schema::section_list(),
-        })?;
-        let Value::Table(keys) = value else {
-            return Err(not_a_table(section, value));
-        };
-        for key in keys.keys() {
-            if schema::key(section, key).is_none() {
-                return Err(CaseError::UnknownKey {
-                    key: format!("{section}.{key}"),
-                    section: section.clone(),
-                    allowed: schema::key_list(spec),
-                });
-            }
+/// `pinion`, `gears.NAME` (for "allowed keys in [...]").
+fn header_name(section: &schema::Section) -> String {
+    if section.elements {
+        format!("{}.NAME", section.name)
+    } else {
+        section.name.to_string()
+    }
+}
+
+fn format_name(f: Format) -> &'static str {
+    match f {
+        Format::Pair => "MODEL.md-format",
+        _ => "drivetrain-format",
+    }
+}
+
+fn case_format_name(f: Format) -> &'static str {
+    match f {
+        Format::Pair => "MODEL.md format ([pinion], [gear], [geometry], [mesh], …)",
+        _ => "drivetrain format ([gears.NAME], [meshes.NAME], [motors.NAME], …)",
+    }
+}
+
+/// The format the sections of `table` belong to; `None` when it has only shared sections.
+fn format_of(table: &Table) -> Option<Format> {
+    let formats = table
+        .keys()
+        .filter_map(|k| schema::section(k))
+        .map(|s| s.format);
+    let mut found = None;
+    for f in formats.filter(|f| *f != Format::Both) {
+        found = Some(f);
+    }
+    found
+}
+
+/// Whether `name` is a valid element name, `[A-Za-z0-9_-]+`.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// Checks the keys of one section table (`mesh`, `gears.pinion`) against the key table.
+fn check_keys(path: &str, section: &schema::Section, keys: &Table) -> Result<(), CaseError> {
+    for key in keys.keys() {
+        if schema::key_def(section.name, key).is_none() {
+            return Err(CaseError::UnknownKey {
+                key: format!("{path}.{key}"),
+                section: header_name(section),
+                allowed: schema::key_list(section.name),
+            });
         }
     }
     Ok(())
+}
+
+/// Checks the elements of one element table: valid, unique names, known keys.
+fn check_elements(
+    section: &schema::Section,
+    elements: &Table,
+    seen: &mut Vec<(String, String)>,
+) -> Result<(), CaseError> {
+    for (name, value) in elements {
+        let path = format!("{}.{name}", section.name);
+        if !valid_name(name) {
+            return Err(CaseError::Drivetrain {
+                key: path.clone(),
+                message: format!(
+                    "[{}.{name:?}]: element names are made of A–Z, a–z, 0–9, _ and - only",
+                    section.name
+                ),
+            });
+        }
+        if let Some((_, other)) = seen.iter().find(|(n, _)| n == name) {
+            return Err(CaseError::Drivetrain {
+                key: path.clone(),
+                message: format!(
+                    "[{path}] has the name of [{other}]; element names must be unique across all elements"
+                ),
+            });
+        }
+        seen.push((name.clone(), path.clone()));
+        let Value::Table(keys) = value else {
+            return Err(not_a_table(&path, value));
+        };
+        check_keys(&path, section, keys)?;
+    }
+    Ok(())
+}
+
+/// Every top-level entry is a known section written as a table, every key in it is known,
+/// element names are valid and unique, and the sections are of one format (returned).
+fn check_structure(table: &Table) -> Result<Format, CaseError> {
+    let (mut pair, mut drivetrain) = (Vec::new(), Vec::new());
+    let mut seen = Vec::new();
+    for (name, value) in table {
+        let section = schema::section(name).ok_or_else(|| CaseError::UnknownSection {
+            section: name.clone(),
+            allowed: schema::section_list(None),
+        })?;
+        let Value::Table(keys) = value else {
+            return Err(not_a_table(name, value));
+        };
+        if section.elements {
+            check_elements(section, keys, &mut seen)?;
+        } else {
+            check_keys(name, section, keys)?;
+        }
+        match section.format {
+            Format::Pair => pair.push(format!("[{name}]")),
+            Format::Drivetrain if section.elements => {
+                drivetrain.extend(keys.keys().map(|k| format!("[{name}.{k}]")))
+            }
+            Format::Drivetrain => drivetrain.push(format!("[{name}]")),
+            Format::Both => {}
+        }
+    }
+    if !pair.is_empty() && !drivetrain.is_empty() {
+        return Err(CaseError::MixedFormats {
+            pair: pair.join(", "),
+            drivetrain: drivetrain.join(", "),
+        });
+    }
+    let format = if drivetrain.is_empty() {
+        Format::Pair
+    } else {
+        Format::Drivetrain
+    };
+    // Keys of one format inside the shared sections (`simulation.grid_mesh`).
+    for (name, value) in table {
+        let Some(keys) = value.as_table() else {
+            continue;
+        };
+        for key in keys.keys() {
+            if let Some(d) = schema::key_def(name, key) {
+                if d.format != Format::Both && d.format != format {
+                    return Err(CaseError::WrongFormat {
+                        key: format!("{name}.{key}"),
+                        key_format: format_name(d.format),
+                        case_format: case_format_name(format),
+                    });
+                }
+            }
+        }
+    }
+    Ok(format)
 }

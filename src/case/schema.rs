@@ -1,215 +1,1335 @@
-//! The names a case file may use: every section, every key, and what each key means.
+//! The names a case file may use: one table of key definitions ([`KEYS`]) for both formats.
 //!
-//! This list is the contract of MODEL.md §6 plus geardyn's extensions (per-axis bearings,
-//! `[mesh] phase`, the integrator settings). A key not listed here is an error, so a misspelt
-//! key never silently falls back to its default.
+//! Every key is defined once, here: its section, unit, type, default (a value, **required**, or
+//! derived from other keys), allowed range, the models that read it, a one-line meaning (used in
+//! error messages: "the mesh damping ratio ξ_m [-] must satisfy 0 ≤ value < 1") and its usual
+//! range (values outside it resolve, with a warning). The resolver reads every value through
+//! this table, `--set` and sweeps accept exactly its keys, and [`key_table_markdown`] writes the
+//! README's key table from it. A key not listed here is an error, so a misspelt key never
+//! silently falls back to its default.
+//!
+//! Sections are either plain (`[mesh]`, keys `mesh.KEY`) or element tables (`[gears.NAME]`,
+//! keys `gears.NAME.KEY`), and belong to the MODEL.md format, the drivetrain format
+//! (DRIVETRAIN.md §4) or both (`[case]`, `[simulation]`).
 
-/// One key of a section.
-#[derive(Debug, Clone, Copy)]
-pub struct KeySpec {
-    /// Name inside its section, e.g. `damping_ratio`.
+/// One end of an allowed interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// No bound.
+    Unbounded,
+    /// Excluded bound.
+    Open(f64),
+    /// Included bound.
+    Closed(f64),
+}
+
+/// An allowed interval of a real-valued key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    lo: End,
+    hi: End,
+}
+
+impl Range {
+    /// Any finite number.
+    pub const ANY: Range = Range::new(End::Unbounded, End::Unbounded);
+    /// value > 0.
+    pub const POSITIVE: Range = Range::new(End::Open(0.0), End::Unbounded);
+    /// value ≥ 0.
+    pub const NON_NEGATIVE: Range = Range::new(End::Closed(0.0), End::Unbounded);
+
+    /// The interval between `lo` and `hi`.
+    pub const fn new(lo: End, hi: End) -> Self {
+        Range { lo, hi }
+    }
+
+    /// Whether `v` lies in the interval.
+    pub fn contains(&self, v: f64) -> bool {
+        let lo_ok = match self.lo {
+            End::Unbounded => true,
+            End::Open(a) => v > a,
+            End::Closed(a) => v >= a,
+        };
+        let hi_ok = match self.hi {
+            End::Unbounded => true,
+            End::Open(b) => v < b,
+            End::Closed(b) => v <= b,
+        };
+        lo_ok && hi_ok
+    }
+
+    /// "0 ≤ value < 1", "value > 0", "any finite number".
+    pub fn condition(&self) -> String {
+        use super::resolve::num;
+        let lo = match self.lo {
+            End::Unbounded => None,
+            End::Open(a) => Some((num(a), "<", ">")),
+            End::Closed(a) => Some((num(a), "≤", "≥")),
+        };
+        let hi = match self.hi {
+            End::Unbounded => None,
+            End::Open(b) => Some((num(b), "<")),
+            End::Closed(b) => Some((num(b), "≤")),
+        };
+        match (lo, hi) {
+            (None, None) => "any finite number".to_string(),
+            (Some((a, _, rel)), None) => format!("value {rel} {a}"),
+            (None, Some((b, rel))) => format!("value {rel} {b}"),
+            (Some((a, rel_lo, _)), Some((b, rel_hi))) => format!("{a} {rel_lo} value {rel_hi} {b}"),
+        }
+    }
+
+    /// What a value must do, for messages: "satisfy 0 ≤ value < 1", "be a finite number".
+    pub fn describe(&self) -> String {
+        match (self.lo, self.hi) {
+            (End::Unbounded, End::Unbounded) => "be a finite number".to_string(),
+            _ => format!("satisfy {}", self.condition()),
+        }
+    }
+}
+
+/// The type of a key's value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// A finite real number in the range (integers accepted).
+    Real(Range),
+    /// An integer `lo ≤ value ≤ hi`.
+    Integer(i64, i64),
+    /// Free text.
+    Text,
+    /// One of these strings.
+    Choice(&'static [&'static str]),
+    /// `true` or `false`.
+    Bool,
+    /// An array of finite real numbers.
+    Reals,
+    /// The name of an element of this kind (`"gear"`, `"body"`, `"mesh"`).
+    Reference(&'static str),
+    /// An array of this many names of elements of this kind.
+    References(usize, &'static str),
+}
+
+/// What a key is when it is not given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Default {
+    /// It must be given (where it is read).
+    Required,
+    /// This number.
+    Real(f64),
+    /// This integer.
+    Integer(i64),
+    /// This boolean.
+    Bool(bool),
+    /// This string (the first of a choice).
+    Text(&'static str),
+    /// An empty array.
+    Empty,
+    /// Derived from other keys, as described.
+    Derived(&'static str),
+    /// Absent; what that means.
+    Absent(&'static str),
+}
+
+/// Which configurations read a key (else giving it is an error, since it would be ignored).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Use {
+    /// Every configuration.
+    Always,
+    /// The section's (element's) `model` is one of these.
+    Models(&'static [&'static str]),
+    /// The potential-energy stiffness model (`model = "energy"`, or `"fourier"` fitted to it);
+    /// for a gear, one of its meshes.
+    Energy,
+    /// Every stiffness model but the energy model (which computes ε itself).
+    NotEnergy,
+    /// `model = "fourier"` given as a series (without `fourier_fit_harmonics`).
+    FourierSeries,
+    /// `model = "fourier"` (the fit's harmonics).
+    Fourier,
+    /// `model = "fourier"` with `fourier_fit_harmonics`.
+    FourierFit,
+    /// A gear on bearings (`lateral = true`).
+    Lateral,
+}
+
+/// The configuration a section is read in, for [`Use::reads`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Context<'a> {
+    /// The section's `model` (stiffness, motor or load model; "" where there is none).
+    pub model: &'a str,
+    /// A Fourier series fitted to another model (`fourier_fit_harmonics` given).
+    pub fit: bool,
+    /// The energy model is used (by this pair, or by a mesh of this gear).
+    pub energy: bool,
+    /// The gear has lateral degrees of freedom.
+    pub lateral: bool,
+}
+
+impl Use {
+    /// Whether a section in configuration `c` reads a key of this use.
+    pub fn reads(&self, c: &Context<'_>) -> bool {
+        match self {
+            Use::Always => true,
+            Use::Models(models) => models.contains(&c.model),
+            Use::Energy => c.energy,
+            Use::NotEnergy => !c.energy,
+            Use::FourierSeries => c.model == "fourier" && !c.fit,
+            Use::Fourier => c.model == "fourier",
+            Use::FourierFit => c.model == "fourier" && c.fit,
+            Use::Lateral => c.lateral,
+        }
+    }
+
+    /// The configurations that read it, for messages and the README: `model = "constant"`.
+    pub fn describe(&self, model_key: &str) -> String {
+        let quoted = |m: &[&str]| {
+            let q: Vec<String> = m.iter().map(|s| format!("\"{s}\"")).collect();
+            match q.len() {
+                0 | 1 => q.concat(),
+                n => format!("{} or {}", q[..n - 1].join(", "), q[n - 1]),
+            }
+        };
+        let fit = model_key.replace("model", "fourier_fit_harmonics");
+        match self {
+            Use::Always => String::new(),
+            Use::Models(m) => format!("{model_key} = {}", quoted(m)),
+            Use::Energy => format!("{model_key} = \"energy\" (or \"fourier\" fitted to it)"),
+            Use::NotEnergy => format!(
+                "{model_key} = \"rectangular\", \"constant\", \"fourier\" or \"table\" (the energy model computes ε from the tooth geometry)"
+            ),
+            Use::FourierSeries => format!("{model_key} = \"fourier\" without {fit}"),
+            Use::Fourier => format!("{model_key} = \"fourier\""),
+            Use::FourierFit => format!("{model_key} = \"fourier\" with {fit}"),
+            Use::Lateral => "lateral = true (a gear on bearings)".to_string(),
+        }
+    }
+}
+
+/// The range real gears and drives have; a value outside it resolves with a warning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Usual {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// What the range is of ("for gears"); may be empty.
+    pub context: &'static str,
+    /// Hint for a value above it ("did you mean millimetres?"); may be empty.
+    pub above: &'static str,
+    /// Hint for a value below it; may be empty.
+    pub below: &'static str,
+}
+
+/// The case formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    /// MODEL.md §6: one pair, `[pinion]`, `[gear]`, `[geometry]`, `[mesh]`, `[bearings]`, `[load]`.
+    Pair,
+    /// DRIVETRAIN.md §4: `[system]`, `[gears.NAME]`, `[rotors.NAME]`, … `[loads.NAME]`.
+    Drivetrain,
+    /// Both formats (`[case]`, `[simulation]`).
+    Both,
+}
+
+/// A section of a case file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Name (`mesh`, `gears`).
     pub name: &'static str,
-    /// What the key sets, with its unit, as used in error messages ("the mesh damping ratio ξ_m [-]").
+    /// An element table (`[gears.NAME]`) rather than a plain section.
+    pub elements: bool,
+    /// Format it belongs to.
+    pub format: Format,
+    /// The element kind in messages ("gear"), or what the section holds.
     pub what: &'static str,
 }
 
-/// One section (`[mesh]`) and its keys.
-#[derive(Debug, Clone, Copy)]
-pub struct SectionSpec {
-    /// Section name, e.g. `mesh`.
-    pub name: &'static str,
-    /// Keys allowed in the section.
-    pub keys: &'static [KeySpec],
+impl Section {
+    /// `[mesh]` or `[gears.NAME]`.
+    pub fn header(&self) -> String {
+        if self.elements {
+            format!("[{}.NAME]", self.name)
+        } else {
+            format!("[{}]", self.name)
+        }
+    }
 }
 
-const fn k(name: &'static str, what: &'static str) -> KeySpec {
-    KeySpec { name, what }
-}
-
-const BODY: &[KeySpec] = &[
-    k("teeth", "the number of teeth z [-]"),
-    k("mass", "the mass m [kg]"),
-    k(
-        "inertia",
-        "the moment of inertia about the mass centre I [kg·m²]",
-    ),
-    k("eccentricity", "the mass eccentricity ρ [m]"),
-    k(
-        "eccentricity_phase_deg",
-        "the initial angle of the mass eccentricity β [deg]",
-    ),
-    k("face_width", "the face width L [m] (energy model)"),
-    k("youngs_modulus", "Young's modulus E [Pa] (energy model)"),
-    k("poissons_ratio", "Poisson's ratio ν [-] (energy model)"),
-    k(
-        "bore_diameter",
-        "the bore (rim inner) diameter [m] (energy model)",
-    ),
-    k(
-        "profile_shift",
-        "the profile shift coefficient x [-] (energy model)",
-    ),
+/// Every section, in the order the README lists them.
+pub const SECTIONS: &[Section] = &[
+    sec("case", Format::Both, "the case"),
+    sec("simulation", Format::Both, "the run"),
+    sec("pinion", Format::Pair, "the driving gear"),
+    sec("gear", Format::Pair, "the driven gear"),
+    sec("geometry", Format::Pair, "the tooth geometry"),
+    sec("mesh", Format::Pair, "the mesh"),
+    sec("bearings", Format::Pair, "the bearings"),
+    sec("load", Format::Pair, "the drive"),
+    sec("system", Format::Drivetrain, "the system"),
+    elements("gears", "gear"),
+    elements("rotors", "rotor"),
+    elements("shafts", "shaft"),
+    elements("meshes", "mesh"),
+    elements("motors", "motor"),
+    elements("loads", "load"),
 ];
 
-/// Every section a case file may contain, in the order a case file lists them.
-pub const SECTIONS: &[SectionSpec] = &[
-    SectionSpec {
-        name: "case",
-        keys: &[k("name", "the name of the case")],
-    },
-    SectionSpec {
-        name: "pinion",
-        keys: BODY,
-    },
-    SectionSpec {
-        name: "gear",
-        keys: BODY,
-    },
-    SectionSpec {
-        name: "geometry",
-        keys: &[
-            k("module", "the module m [m]"),
-            k("pressure_angle_deg", "the pressure angle α [deg]"),
-            k("addendum_coefficient", "the addendum coefficient h_a [-]"),
-            k("contact_ratio", "the contact ratio ε [-]"),
-            k(
-                "dedendum_coefficient",
-                "the dedendum coefficient h_f [-] (energy model)",
-            ),
-        ],
-    },
-    SectionSpec {
-        name: "mesh",
-        keys: &[
-            k("model", "the mesh stiffness model"),
-            k(
-                "single_tooth_stiffness",
-                "the single-tooth-pair stiffness k_s [N/m]",
-            ),
-            k(
-                "double_tooth_stiffness",
-                "the double-tooth-pair stiffness k_d [N/m]",
-            ),
-            k("stiffness", "the constant mesh stiffness k [N/m]"),
-            k("damping_ratio", "the mesh damping ratio ξ_m [-]"),
-            k("backlash", "the backlash half-clearance b0 [m]"),
-            k("phase", "the mesh phase (what drives the mesh cycle)"),
-            k("fourier_mean", "the mean of the Fourier stiffness k̄ [N/m]"),
-            k(
-                "fourier_amplitudes",
-                "the Fourier stiffness amplitudes a_1, a_2, … [N/m]",
-            ),
-            k(
-                "fourier_phases_deg",
-                "the Fourier stiffness phases φ_1, φ_2, … [deg]",
-            ),
-            k(
-                "fourier_fit_harmonics",
-                "the number of harmonics fitted to mesh.fourier_fit_model [-]",
-            ),
-            k(
-                "fourier_fit_model",
-                "the stiffness model the Fourier series is fitted to",
-            ),
-            k(
-                "table_file",
-                "the stiffness table file (CSV mesh_fraction,stiffness; path relative to the case file)",
-            ),
-            k(
-                "table_switches",
-                "the mesh fractions where the tabulated stiffness jumps [-]",
-            ),
-        ],
-    },
-    SectionSpec {
-        name: "bearings",
-        keys: &[
-            k("stiffness", "the bearing stiffness [N/m]"),
-            k("damping", "the bearing damping [N·s/m]"),
-            k(
-                "pinion_stiffness_x",
-                "the pinion bearing stiffness along x [N/m]",
-            ),
-            k(
-                "pinion_stiffness_y",
-                "the pinion bearing stiffness along y [N/m]",
-            ),
-            k(
-                "gear_stiffness_x",
-                "the gear bearing stiffness along x [N/m]",
-            ),
-            k(
-                "gear_stiffness_y",
-                "the gear bearing stiffness along y [N/m]",
-            ),
-            k(
-                "pinion_damping_x",
-                "the pinion bearing damping along x [N·s/m]",
-            ),
-            k(
-                "pinion_damping_y",
-                "the pinion bearing damping along y [N·s/m]",
-            ),
-            k("gear_damping_x", "the gear bearing damping along x [N·s/m]"),
-            k("gear_damping_y", "the gear bearing damping along y [N·s/m]"),
-        ],
-    },
-    SectionSpec {
-        name: "load",
-        keys: &[
-            k("input_torque", "the input torque on the pinion T1 [N·m]"),
-            k("input_speed_rpm", "the input speed ω1 [rpm]"),
-            k("output_torque", "the braking torque on the gear T2 [N·m]"),
-            k("gravity", "the gravitational acceleration g [m/s²]"),
-        ],
-    },
-    SectionSpec {
-        name: "simulation",
-        keys: &[
-            k("transient", "the discarded start-up time [s]"),
-            k("duration", "the length of the kept window [s]"),
-            k(
-                "samples_per_mesh_period",
-                "the number of output samples per mesh period N [-]",
-            ),
-            k("initial_state", "the initial state"),
-            k("rtol", "the relative tolerance [-]"),
-            k("atol", "the absolute tolerance [m]"),
-            k("method", "the integration method"),
-            k(
-                "rk4_steps_per_mesh_period",
-                "the number of RK4 steps per mesh period [-]",
-            ),
-            k("max_steps", "the maximum number of integrator steps [-]"),
-        ],
-    },
+const fn sec(name: &'static str, format: Format, what: &'static str) -> Section {
+    Section {
+        name,
+        elements: false,
+        format,
+        what,
+    }
+}
+
+const fn elements(name: &'static str, what: &'static str) -> Section {
+    Section {
+        name,
+        elements: true,
+        format: Format::Drivetrain,
+        what,
+    }
+}
+
+/// One key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeyDef {
+    /// Section name (`mesh`, or `gears` for `[gears.NAME]`).
+    pub section: &'static str,
+    /// Name inside its section, e.g. `damping_ratio`.
+    pub name: &'static str,
+    /// Unit (`-` for none).
+    pub unit: &'static str,
+    /// Type and allowed range.
+    pub kind: Kind,
+    /// Default.
+    pub default: Default,
+    /// A further condition the resolver checks ("< the base radius"); may be empty.
+    pub also: &'static str,
+    /// Which configurations read it.
+    pub used: Use,
+    /// What the key sets, with its unit, as used in messages ("the mesh damping ratio ξ_m [-]").
+    pub what: &'static str,
+    /// Usual range, if the key has one.
+    pub usual: Option<Usual>,
+    /// Format restriction inside a shared section (`simulation.grid_mesh`).
+    pub format: Format,
+}
+
+impl KeyDef {
+    const fn at(mut self, section: &'static str) -> Self {
+        self.section = section;
+        self
+    }
+    const fn def(mut self, default: Default) -> Self {
+        self.default = default;
+        self
+    }
+    const fn used(mut self, used: Use) -> Self {
+        self.used = used;
+        self
+    }
+    const fn also(mut self, also: &'static str) -> Self {
+        self.also = also;
+        self
+    }
+    const fn what(mut self, what: &'static str) -> Self {
+        self.what = what;
+        self
+    }
+    const fn usual(mut self, lo: f64, hi: f64, context: &'static str) -> Self {
+        self.usual = Some(Usual {
+            lo,
+            hi,
+            context,
+            above: "",
+            below: "",
+        });
+        self
+    }
+    const fn above(mut self, hint: &'static str) -> Self {
+        if let Some(u) = self.usual.as_mut() {
+            u.above = hint;
+        }
+        self
+    }
+    const fn below(mut self, hint: &'static str) -> Self {
+        if let Some(u) = self.usual.as_mut() {
+            u.below = hint;
+        }
+        self
+    }
+    const fn only(mut self, format: Format) -> Self {
+        self.format = format;
+        self
+    }
+
+    /// `mesh.damping_ratio`, `gears.NAME.teeth`.
+    pub fn pattern(&self) -> String {
+        match section(self.section) {
+            Some(s) if s.elements => format!("{}.NAME.{}", self.section, self.name),
+            _ => format!("{}.{}", self.section, self.name),
+        }
+    }
+}
+
+const fn key(
+    name: &'static str,
+    unit: &'static str,
+    kind: Kind,
+    default: Default,
+    what: &'static str,
+) -> KeyDef {
+    KeyDef {
+        section: "",
+        name,
+        unit,
+        kind,
+        default,
+        also: "",
+        used: Use::Always,
+        what,
+        usual: None,
+        format: Format::Both,
+    }
+}
+
+const fn real(name: &'static str, unit: &'static str, range: Range, what: &'static str) -> KeyDef {
+    key(name, unit, Kind::Real(range), Default::Required, what)
+}
+
+const fn between(lo: End, hi: End) -> Range {
+    Range::new(lo, hi)
+}
+
+use End::{Closed, Open, Unbounded};
+use Range as R;
+
+const MM: &str = "(did you mean millimetres?)";
+const DEGREES: &str = "(the key is in degrees, not radians)";
+
+/// The `[mesh] model` / `[meshes.NAME] model` values; the first is the default.
+pub const STIFFNESS_MODELS: &[&str] = &["rectangular", "constant", "energy", "fourier", "table"];
+/// The `[motors.NAME] model` values.
+pub const MOTOR_MODELS: &[&str] = &["constant_torque", "constant_speed", "induction", "dc", "pi"];
+/// The `[loads.NAME] model` values.
+pub const LOAD_MODELS: &[&str] = &["constant", "quadratic", "table", "balanced"];
+
+// Gear bodies: `[pinion]`, `[gear]` and `[gears.NAME]`.
+const TEETH: KeyDef = key(
+    "teeth",
+    "-",
+    Kind::Integer(5, 10_000),
+    Default::Required,
+    "the number of teeth z [-]",
+)
+.usual(6.0, 500.0, "for spur gears");
+const MASS: KeyDef =
+    real("mass", "kg", R::POSITIVE, "the mass m [kg]").usual(1e-3, 1e4, "for gears");
+const INERTIA: KeyDef = real(
+    "inertia",
+    "kg·m²",
+    R::POSITIVE,
+    "the moment of inertia about the mass centre I [kg·m²]",
+)
+.def(Default::Derived("½·m·r² on the pitch radius r = m·z/2"))
+.usual(1e-9, 1e4, "for gears");
+const ECCENTRICITY: KeyDef = real(
+    "eccentricity",
+    "m",
+    R::NON_NEGATIVE,
+    "the mass eccentricity ρ [m]",
+)
+.def(Default::Real(0.0))
+.also("< the base radius m·z/2·cos α")
+.usual(0.0, 5e-3, "for gears")
+.above(MM);
+const ECCENTRICITY_PHASE: KeyDef = real(
+    "eccentricity_phase_deg",
+    "deg",
+    R::ANY,
+    "the initial angle of the mass eccentricity β [deg]",
+)
+.def(Default::Real(0.0));
+const FACE_WIDTH: KeyDef = real("face_width", "m", R::POSITIVE, "the face width L [m]")
+    .used(Use::Energy)
+    .usual(1e-3, 0.5, "for gears")
+    .above(MM);
+const YOUNGS: KeyDef = real(
+    "youngs_modulus",
+    "Pa",
+    R::POSITIVE,
+    "Young's modulus E [Pa]",
+)
+.def(Default::Real(206e9))
+.used(Use::Energy)
+.usual(1e9, 5e11, "for gear materials");
+const POISSON: KeyDef = real(
+    "poissons_ratio",
+    "-",
+    between(Open(-1.0), Open(0.5)),
+    "Poisson's ratio ν [-]",
+)
+.def(Default::Real(0.3))
+.used(Use::Energy)
+.usual(0.2, 0.45, "for gear materials");
+const BORE: KeyDef = real(
+    "bore_diameter",
+    "m",
+    R::POSITIVE,
+    "the bore (rim inner) diameter [m]",
+)
+.used(Use::Energy)
+.also("< the root diameter")
+.usual(1e-3, 1.0, "for gears")
+.above(MM);
+const PROFILE_SHIFT: KeyDef = real(
+    "profile_shift",
+    "-",
+    between(Closed(-2.0), Closed(2.0)),
+    "the profile shift coefficient x [-]",
+)
+.def(Default::Real(0.0))
+.used(Use::Energy)
+.usual(-1.0, 1.0, "");
+
+// Tooth geometry: `[geometry]` and `[gears.NAME]`.
+const MODULE: KeyDef = real("module", "m", R::POSITIVE, "the module m [m]")
+    .usual(0.2e-3, 50e-3, "for gears")
+    .above(MM);
+const PRESSURE_ANGLE: KeyDef = real(
+    "pressure_angle_deg",
+    "deg",
+    between(Open(0.0), Open(45.0)),
+    "the pressure angle α [deg]",
+)
+.usual(14.5, 30.0, "for involute gears")
+.below(DEGREES);
+const ADDENDUM: KeyDef = real(
+    "addendum_coefficient",
+    "-",
+    between(Open(0.0), Closed(2.0)),
+    "the addendum coefficient h_a [-]",
+)
+.def(Default::Real(1.0))
+.usual(0.8, 1.3, "");
+const DEDENDUM: KeyDef = real(
+    "dedendum_coefficient",
+    "-",
+    between(Open(0.0), Closed(3.0)),
+    "the dedendum coefficient h_f [-]",
+)
+.def(Default::Real(1.25))
+.used(Use::Energy)
+.also("≥ the addendum coefficient")
+.usual(1.0, 1.6, "");
+const CONTACT_RATIO: KeyDef = real(
+    "contact_ratio",
+    "-",
+    between(Closed(1.0), Unbounded),
+    "the contact ratio ε [-]",
+)
+.def(Default::Derived("the involute ε of the pair"))
+.used(Use::NotEnergy)
+.also("< 2 with model = \"rectangular\"")
+.usual(1.0, 2.5, "for spur gears");
+
+// Mesh stiffness and force: `[mesh]` and `[meshes.NAME]`.
+const MODEL: KeyDef = key(
+    "model",
+    "-",
+    Kind::Choice(STIFFNESS_MODELS),
+    Default::Text("rectangular"),
+    "the mesh stiffness model",
+);
+const SINGLE: KeyDef = real(
+    "single_tooth_stiffness",
+    "N/m",
+    R::POSITIVE,
+    "the single-tooth-pair stiffness k_s [N/m]",
+)
+.def(Default::Real(1.3e8))
+.usual(1e7, 1e10, "for steel spur gears");
+const DOUBLE: KeyDef = real(
+    "double_tooth_stiffness",
+    "N/m",
+    R::POSITIVE,
+    "the double-tooth-pair stiffness k_d [N/m]",
+)
+.def(Default::Real(2.5e8))
+.usual(1e7, 1e10, "for steel spur gears");
+const STIFFNESS: KeyDef = real(
+    "stiffness",
+    "N/m",
+    R::NON_NEGATIVE,
+    "the constant mesh stiffness k [N/m]",
+)
+.def(Default::Derived(
+    "k̄ = k_d(ε−1) + k_s(2−ε); 0 removes the mesh",
+))
+.used(Use::Models(&["constant"]))
+.usual(0.0, 1e10, "for steel spur gears");
+const DAMPING_RATIO: KeyDef = real(
+    "damping_ratio",
+    "-",
+    between(Closed(0.0), Open(1.0)),
+    "the mesh damping ratio ξ_m [-]",
+)
+.def(Default::Real(0.10))
+.usual(0.0, 0.2, "for gear meshes");
+const BACKLASH: KeyDef = real(
+    "backlash",
+    "m",
+    R::NON_NEGATIVE,
+    "the backlash half-clearance b0 [m]",
+)
+.def(Default::Real(5e-5))
+.usual(0.0, 1e-3, "for gears")
+.above(MM);
+const PHASE: KeyDef = key(
+    "phase",
+    "-",
+    Kind::Choice(&["time", "angle"]),
+    Default::Text("time"),
+    "the mesh phase (what drives the mesh cycle)",
+);
+const FOURIER_MEAN: KeyDef = real(
+    "fourier_mean",
+    "N/m",
+    R::POSITIVE,
+    "the mean of the Fourier stiffness k̄ [N/m]",
+)
+.def(Default::Derived("k̄ of the rectangular wave"))
+.used(Use::FourierSeries)
+.usual(1e7, 1e10, "for steel spur gears");
+const FOURIER_AMPLITUDES: KeyDef = key(
+    "fourier_amplitudes",
+    "N/m",
+    Kind::Reals,
+    Default::Empty,
+    "the Fourier stiffness amplitudes a_1, a_2, … [N/m]",
+)
+.used(Use::FourierSeries);
+const FOURIER_PHASES: KeyDef = key(
+    "fourier_phases_deg",
+    "deg",
+    Kind::Reals,
+    Default::Derived("all 0"),
+    "the Fourier stiffness phases φ_1, φ_2, … [deg]",
+)
+.used(Use::FourierSeries);
+const FIT_HARMONICS: KeyDef = key(
+    "fourier_fit_harmonics",
+    "-",
+    Kind::Integer(1, 1000),
+    Default::Absent("the series of fourier_mean, fourier_amplitudes"),
+    "the number of harmonics fitted to fourier_fit_model [-]",
+)
+.used(Use::Fourier);
+const FIT_MODEL: KeyDef = key(
+    "fourier_fit_model",
+    "-",
+    Kind::Choice(&["rectangular", "energy"]),
+    Default::Text("rectangular"),
+    "the stiffness model the Fourier series is fitted to",
+)
+.used(Use::FourierFit);
+const TABLE_FILE: KeyDef = key(
+    "table_file",
+    "-",
+    Kind::Text,
+    Default::Required,
+    "the stiffness table file (CSV mesh_fraction,stiffness; path relative to the case file)",
+)
+.used(Use::Models(&["table"]));
+const TABLE_SWITCHES: KeyDef = key(
+    "table_switches",
+    "-",
+    Kind::Reals,
+    Default::Empty,
+    "the mesh fractions where the tabulated stiffness jumps [-]",
+)
+.used(Use::Models(&["table"]));
+
+// Bearings.
+const BEARING_STIFFNESS: KeyDef = real(
+    "stiffness",
+    "N/m",
+    R::POSITIVE,
+    "the bearing stiffness [N/m]",
+)
+.def(Default::Real(6.56e7))
+.usual(1e6, 1e11, "for rolling and journal bearings");
+const BEARING_DAMPING: KeyDef = real(
+    "damping",
+    "N·s/m",
+    R::NON_NEGATIVE,
+    "the bearing damping [N·s/m]",
+)
+.def(Default::Real(1e3))
+.usual(0.0, 1e6, "for bearings");
+
+const fn axis_stiffness(name: &'static str, what: &'static str, from: &'static str) -> KeyDef {
+    BEARING_STIFFNESS
+        .def(Default::Derived(from))
+        .what(what)
+        .named(name)
+}
+
+const fn axis_damping(name: &'static str, what: &'static str, from: &'static str) -> KeyDef {
+    BEARING_DAMPING
+        .def(Default::Derived(from))
+        .what(what)
+        .named(name)
+}
+
+impl KeyDef {
+    const fn named(mut self, name: &'static str) -> Self {
+        self.name = name;
+        self
+    }
+}
+
+// Drives.
+const GRAVITY: KeyDef = real(
+    "gravity",
+    "m/s²",
+    R::NON_NEGATIVE,
+    "the gravitational acceleration g [m/s²]",
+)
+.def(Default::Real(9.81))
+.usual(0.0, 30.0, "");
+const RPM: Usual = Usual {
+    lo: 0.0,
+    hi: 1e5,
+    context: "for gear drives",
+    above: "",
+    below: "",
+};
+
+const fn rpm(name: &'static str, range: Range, what: &'static str) -> KeyDef {
+    let mut k = real(name, "rpm", range, what);
+    k.usual = Some(RPM);
+    k
+}
+
+const fn model_of(models: &'static [&'static str], what: &'static str) -> KeyDef {
+    key("model", "-", Kind::Choice(models), Default::Required, what)
+}
+
+const fn reference(name: &'static str, kind: &'static str, what: &'static str) -> KeyDef {
+    key(name, "-", Kind::Reference(kind), Default::Required, what)
+}
+
+const CONSTANT_TORQUE: Use = Use::Models(&["constant_torque"]);
+const SET_SPEED: Use = Use::Models(&["constant_speed", "pi"]);
+const INDUCTION: Use = Use::Models(&["induction"]);
+const DC: Use = Use::Models(&["dc"]);
+const PI: Use = Use::Models(&["pi"]);
+
+/// Every key, section by section.
+pub const KEYS: &[KeyDef] = &[
+    // [case]
+    key(
+        "name",
+        "-",
+        Kind::Text,
+        Default::Derived("the file stem"),
+        "the name of the case",
+    )
+    .at("case"),
+    // [simulation]
+    real(
+        "transient",
+        "s",
+        R::NON_NEGATIVE,
+        "the discarded start-up time [s]",
+    )
+    .def(Default::Real(0.02))
+    .at("simulation"),
+    real("duration", "s", R::POSITIVE, "the length of the kept window [s]")
+        .def(Default::Real(0.08))
+        .also("at most 5e7 output samples")
+        .at("simulation"),
+    key(
+        "samples_per_mesh_period",
+        "-",
+        Kind::Integer(1, 100_000),
+        Default::Integer(100),
+        "the number of output samples per mesh period N [-]",
+    )
+    .at("simulation"),
+    key(
+        "initial_state",
+        "-",
+        Kind::Choice(&["static", "rest"]),
+        Default::Text("static"),
+        "the initial state (\"rest\": MODEL.md format undeflected at the nominal speed, drivetrain format standstill)",
+    )
+    .at("simulation"),
+    real(
+        "rtol",
+        "-",
+        between(Closed(1e-14), Closed(1e-2)),
+        "the relative tolerance [-]",
+    )
+    .def(Default::Real(1e-8))
+    .at("simulation"),
+    real("atol", "m", R::POSITIVE, "the absolute tolerance [m]")
+        .def(Default::Real(1e-12))
+        .at("simulation"),
+    key(
+        "method",
+        "-",
+        Kind::Choice(&["dopri5", "rk4"]),
+        Default::Text("dopri5"),
+        "the integration method",
+    )
+    .at("simulation"),
+    key(
+        "rk4_steps_per_mesh_period",
+        "-",
+        Kind::Integer(1, u32::MAX as i64),
+        Default::Integer(200),
+        "the number of RK4 steps per mesh period [-]",
+    )
+    .at("simulation"),
+    key(
+        "max_steps",
+        "-",
+        Kind::Integer(1, i64::MAX),
+        Default::Integer(50_000_000),
+        "the maximum number of integrator steps [-]",
+    )
+    .at("simulation"),
+    key(
+        "grid_mesh",
+        "-",
+        Kind::Reference("mesh"),
+        Default::Derived("the first mesh in the file"),
+        "the mesh whose period sets the output grid",
+    )
+    .only(Format::Drivetrain)
+    .at("simulation"),
+    // [pinion], [gear]
+    TEETH.at("pinion"),
+    MASS.at("pinion"),
+    INERTIA.at("pinion"),
+    ECCENTRICITY.at("pinion"),
+    ECCENTRICITY_PHASE.at("pinion"),
+    FACE_WIDTH.at("pinion"),
+    YOUNGS.at("pinion"),
+    POISSON.at("pinion"),
+    BORE.at("pinion"),
+    PROFILE_SHIFT.at("pinion"),
+    TEETH.at("gear"),
+    MASS.at("gear"),
+    INERTIA.at("gear"),
+    ECCENTRICITY.at("gear"),
+    ECCENTRICITY_PHASE.at("gear"),
+    FACE_WIDTH.at("gear"),
+    YOUNGS.at("gear"),
+    POISSON.at("gear"),
+    BORE.at("gear"),
+    PROFILE_SHIFT.at("gear"),
+    // [geometry]
+    MODULE.at("geometry"),
+    PRESSURE_ANGLE.at("geometry"),
+    ADDENDUM.at("geometry"),
+    CONTACT_RATIO.at("geometry"),
+    DEDENDUM.at("geometry"),
+    // [mesh]
+    MODEL.at("mesh"),
+    SINGLE.at("mesh"),
+    DOUBLE.at("mesh"),
+    STIFFNESS.at("mesh"),
+    DAMPING_RATIO.at("mesh"),
+    BACKLASH.at("mesh"),
+    PHASE.at("mesh"),
+    FOURIER_MEAN.at("mesh"),
+    FOURIER_AMPLITUDES.at("mesh"),
+    FOURIER_PHASES.at("mesh"),
+    FIT_HARMONICS.at("mesh"),
+    FIT_MODEL.at("mesh"),
+    TABLE_FILE.at("mesh"),
+    TABLE_SWITCHES.at("mesh"),
+    // [bearings]
+    BEARING_STIFFNESS.at("bearings"),
+    BEARING_DAMPING.at("bearings"),
+    axis_stiffness(
+        "pinion_stiffness_x",
+        "the pinion bearing stiffness along x [N/m]",
+        "bearings.stiffness",
+    )
+    .at("bearings"),
+    axis_stiffness(
+        "pinion_stiffness_y",
+        "the pinion bearing stiffness along y [N/m]",
+        "bearings.stiffness",
+    )
+    .at("bearings"),
+    axis_stiffness(
+        "gear_stiffness_x",
+        "the gear bearing stiffness along x [N/m]",
+        "bearings.stiffness",
+    )
+    .at("bearings"),
+    axis_stiffness(
+        "gear_stiffness_y",
+        "the gear bearing stiffness along y [N/m]",
+        "bearings.stiffness",
+    )
+    .at("bearings"),
+    axis_damping(
+        "pinion_damping_x",
+        "the pinion bearing damping along x [N·s/m]",
+        "bearings.damping",
+    )
+    .at("bearings"),
+    axis_damping(
+        "pinion_damping_y",
+        "the pinion bearing damping along y [N·s/m]",
+        "bearings.damping",
+    )
+    .at("bearings"),
+    axis_damping(
+        "gear_damping_x",
+        "the gear bearing damping along x [N·s/m]",
+        "bearings.damping",
+    )
+    .at("bearings"),
+    axis_damping(
+        "gear_damping_y",
+        "the gear bearing damping along y [N·s/m]",
+        "bearings.damping",
+    )
+    .at("bearings"),
+    // [load]
+    real(
+        "input_torque",
+        "N·m",
+        R::NON_NEGATIVE,
+        "the input torque on the pinion T1 [N·m]",
+    )
+    .def(Default::Real(50.0))
+    .at("load"),
+    rpm("input_speed_rpm", R::POSITIVE, "the input speed ω1 [rpm]")
+        .def(Default::Real(3000.0))
+        .at("load"),
+    real(
+        "output_torque",
+        "N·m",
+        R::ANY,
+        "the braking torque on the gear T2 [N·m]",
+    )
+    .def(Default::Derived("T1·R2/R1 (base radii)"))
+    .at("load"),
+    GRAVITY.at("load"),
+    // [system]
+    GRAVITY.at("system"),
+    // [gears.NAME]
+    TEETH.at("gears"),
+    MASS.at("gears"),
+    INERTIA.at("gears"),
+    ECCENTRICITY.at("gears"),
+    ECCENTRICITY_PHASE.at("gears"),
+    MODULE.at("gears"),
+    PRESSURE_ANGLE.at("gears"),
+    ADDENDUM.at("gears").also("equal on both gears of a mesh"),
+    DEDENDUM
+        .at("gears")
+        .also("≥ the addendum coefficient; equal on both gears of a mesh"),
+    PROFILE_SHIFT.at("gears"),
+    FACE_WIDTH.at("gears"),
+    YOUNGS.at("gears"),
+    POISSON.at("gears"),
+    BORE.at("gears"),
+    key(
+        "lateral",
+        "-",
+        Kind::Bool,
+        Default::Bool(true),
+        "whether the gear centre moves on bearings (x, y) [-]",
+    )
+    .at("gears"),
+    BEARING_STIFFNESS
+        .named("bearing_stiffness")
+        .def(Default::Required)
+        .used(Use::Lateral)
+        .at("gears"),
+    BEARING_DAMPING
+        .named("bearing_damping")
+        .def(Default::Required)
+        .used(Use::Lateral)
+        .at("gears"),
+    axis_stiffness(
+        "bearing_stiffness_x",
+        "the bearing stiffness along x [N/m]",
+        "bearing_stiffness",
+    )
+    .used(Use::Lateral)
+    .at("gears"),
+    axis_stiffness(
+        "bearing_stiffness_y",
+        "the bearing stiffness along y [N/m]",
+        "bearing_stiffness",
+    )
+    .used(Use::Lateral)
+    .at("gears"),
+    axis_damping(
+        "bearing_damping_x",
+        "the bearing damping along x [N·s/m]",
+        "bearing_damping",
+    )
+    .used(Use::Lateral)
+    .at("gears"),
+    axis_damping(
+        "bearing_damping_y",
+        "the bearing damping along y [N·s/m]",
+        "bearing_damping",
+    )
+    .used(Use::Lateral)
+    .at("gears"),
+    // [rotors.NAME]
+    real(
+        "inertia",
+        "kg·m²",
+        R::POSITIVE,
+        "the moment of inertia of the rotor I [kg·m²]",
+    )
+    .usual(1e-9, 1e5, "for rotors")
+    .at("rotors"),
+    // [shafts.NAME]
+    key(
+        "between",
+        "-",
+        Kind::References(2, "body"),
+        Default::Required,
+        "the two bodies the shaft joins",
+    )
+    .at("shafts"),
+    real(
+        "stiffness",
+        "N·m/rad",
+        R::POSITIVE,
+        "the torsional stiffness k_t [N·m/rad]",
+    )
+    .def(Default::Derived(
+        "G·π·d⁴/(32·L) from diameter, length, shear_modulus (give one or the other)",
+    ))
+    .usual(1e1, 1e9, "for shafts and couplings")
+    .at("shafts"),
+    real("diameter", "m", R::POSITIVE, "the shaft diameter d [m]")
+        .def(Default::Absent("give stiffness instead"))
+        .usual(1e-3, 1.0, "for shafts")
+        .above(MM)
+        .at("shafts"),
+    real("length", "m", R::POSITIVE, "the shaft length L [m]")
+        .def(Default::Absent("give stiffness instead"))
+        .usual(1e-3, 10.0, "for shafts")
+        .at("shafts"),
+    real("shear_modulus", "Pa", R::POSITIVE, "the shear modulus G [Pa]")
+        .def(Default::Absent("give stiffness instead"))
+        .usual(1e9, 2e11, "for shaft materials")
+        .at("shafts"),
+    real(
+        "damping",
+        "N·m·s/rad",
+        R::NON_NEGATIVE,
+        "the torsional damping c_t [N·m·s/rad]",
+    )
+    .def(Default::Real(0.0))
+    .at("shafts"),
+    // [meshes.NAME]
+    reference("driver", "gear", "the driving gear of the mesh").at("meshes"),
+    reference("driven", "gear", "the driven gear of the mesh").at("meshes"),
+    real(
+        "centre_line_deg",
+        "deg",
+        R::ANY,
+        "the angle γ of the centre line from the driver to the driven gear, from +X counter-clockwise [deg]",
+    )
+    .def(Default::Real(0.0))
+    .at("meshes"),
+    MODEL.at("meshes"),
+    SINGLE.at("meshes"),
+    DOUBLE.at("meshes"),
+    STIFFNESS.at("meshes"),
+    DAMPING_RATIO.at("meshes"),
+    BACKLASH.def(Default::Real(0.0)).at("meshes"),
+    PHASE
+        .also("\"time\" needs a known constant speed")
+        .at("meshes"),
+    real(
+        "phase_offset",
+        "-",
+        R::ANY,
+        "the mesh position at zero driver angle [mesh cycles]",
+    )
+    .def(Default::Real(0.0))
+    .at("meshes"),
+    CONTACT_RATIO.at("meshes"),
+    FOURIER_MEAN.at("meshes"),
+    FOURIER_AMPLITUDES.at("meshes"),
+    FOURIER_PHASES.at("meshes"),
+    FIT_HARMONICS.at("meshes"),
+    FIT_MODEL.at("meshes"),
+    TABLE_FILE.at("meshes"),
+    TABLE_SWITCHES.at("meshes"),
+    // [motors.NAME]
+    reference("on", "body", "the body the motor drives").at("motors"),
+    model_of(MOTOR_MODELS, "the motor model").at("motors"),
+    real("torque", "N·m", R::ANY, "the motor torque T_M [N·m]")
+        .used(CONSTANT_TORQUE)
+        .at("motors"),
+    rpm("speed_rpm", R::NON_NEGATIVE, "the set speed Ω [rpm]")
+        .used(SET_SPEED)
+        .at("motors"),
+    rpm(
+        "synchronous_speed_rpm",
+        R::POSITIVE,
+        "the synchronous speed Ω_s [rpm]",
+    )
+    .used(INDUCTION)
+    .at("motors"),
+    real(
+        "breakdown_torque",
+        "N·m",
+        R::POSITIVE,
+        "the breakdown (pull-out) torque T_b [N·m]",
+    )
+    .used(INDUCTION)
+    .at("motors"),
+    real(
+        "breakdown_slip",
+        "-",
+        between(Open(0.0), Closed(1.0)),
+        "the breakdown slip s_b [-]",
+    )
+    .used(INDUCTION)
+    .usual(0.02, 0.5, "for induction motors")
+    .at("motors"),
+    real("stall_torque", "N·m", R::POSITIVE, "the stall torque [N·m]")
+        .used(DC)
+        .at("motors"),
+    rpm("no_load_speed_rpm", R::POSITIVE, "the no-load speed Ω_0 [rpm]")
+        .used(DC)
+        .at("motors"),
+    real(
+        "kp",
+        "N·m·s/rad",
+        R::NON_NEGATIVE,
+        "the proportional gain k_p [N·m·s/rad]",
+    )
+    .used(PI)
+    .at("motors"),
+    real("ki", "N·m/rad", R::NON_NEGATIVE, "the integral gain k_i [N·m/rad]")
+        .used(PI)
+        .at("motors"),
+    real("torque_limit", "N·m", R::POSITIVE, "the torque limit T_max [N·m]")
+        .used(PI)
+        .at("motors"),
+    rpm(
+        "ramp_to_rpm",
+        R::NON_NEGATIVE,
+        "the set speed at the end of the ramp [rpm]",
+    )
+    .def(Default::Absent("no ramp; with ramp_time"))
+    .used(SET_SPEED)
+    .at("motors"),
+    real("ramp_time", "s", R::POSITIVE, "the duration of the ramp [s]")
+        .def(Default::Absent("no ramp; with ramp_to_rpm"))
+        .used(SET_SPEED)
+        .at("motors"),
+    rpm(
+        "initial_speed_rpm",
+        R::NON_NEGATIVE,
+        "the initial (nominal) speed [rpm]",
+    )
+    .def(Default::Derived(
+        "required for constant_torque; induction, dc: the operating point (static) or 0 (rest)",
+    ))
+    .used(Use::Models(&["constant_torque", "induction", "dc"]))
+    .at("motors"),
+    // [loads.NAME]
+    reference("on", "body", "the body the load brakes").at("loads"),
+    model_of(LOAD_MODELS, "the load model").at("loads"),
+    real("torque", "N·m", R::ANY, "the load torque T_L [N·m]")
+        .used(Use::Models(&["constant"]))
+        .at("loads"),
+    real(
+        "rated_torque",
+        "N·m",
+        R::ANY,
+        "the torque at the rated speed T_rated [N·m]",
+    )
+    .used(Use::Models(&["quadratic"]))
+    .at("loads"),
+    rpm("rated_speed_rpm", R::POSITIVE, "the rated speed Ω_rated [rpm]")
+        .used(Use::Models(&["quadratic"]))
+        .at("loads"),
+    key(
+        "table_file",
+        "-",
+        Kind::Text,
+        Default::Required,
+        "the torque table file (CSV speed_rpm,torque; path relative to the case file)",
+    )
+    .used(Use::Models(&["table"]))
+    .at("loads"),
 ];
 
 /// The section named `name`, if it exists.
-pub fn section(name: &str) -> Option<&'static SectionSpec> {
+pub fn section(name: &str) -> Option<&'static Section> {
     SECTIONS.iter().find(|s| s.name == name)
 }
 
-/// The key `key` of section `section`, if both exist.
-pub fn key(section_name: &str, key: &str) -> Option<&'static KeySpec> {
-    section(section_name)?.keys.iter().find(|k| k.name == key)
+/// The registry name of a section path: `gears` for `gears.pinion`, `mesh` for `mesh`.
+pub fn section_name(path: &str) -> &str {
+    path.split('.').next().unwrap_or(path)
 }
 
-/// Comma-separated list of the section names, for error messages.
-pub fn section_list() -> String {
+/// The key `key` of section path `path` (`mesh`, `gears.pinion`), if it exists.
+pub fn key_def(path: &str, key: &str) -> Option<&'static KeyDef> {
+    let name = section_name(path);
+    KEYS.iter().find(|k| k.section == name && k.name == key)
+}
+
+/// The keys of section `name`, in table order.
+pub fn keys_of(name: &str) -> impl Iterator<Item = &'static KeyDef> + '_ {
+    KEYS.iter().filter(move |k| k.section == name)
+}
+
+/// Comma-separated list of the section headers of `format` (and the shared ones).
+pub fn section_list(format: Option<Format>) -> String {
     SECTIONS
         .iter()
-        .map(|s| format!("[{}]", s.name))
+        .filter(|s| format.is_none_or(|f| s.format == f || s.format == Format::Both))
+        .map(Section::header)
         .collect::<Vec<_>>()
         .join(", ")
 }
 
-/// Comma-separated list of the keys of `section`, for error messages.
-pub fn key_list(section: &SectionSpec) -> String {
-    section
-        .keys
-        .iter()
-        .map(|k| k.name)
-        .collect::<Vec<_>>()
-        .join(", ")
+/// Comma-separated list of the keys of section `name`, for error messages.
+pub fn key_list(name: &str) -> String {
+    keys_of(name).map(|k| k.name).collect::<Vec<_>>().join(", ")
+}
+
+/// A number for the README and warnings: plain for 1e-4 ≤ |v| < 1e6, scientific otherwise.
+pub fn plain(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn type_cell(k: &KeyDef) -> String {
+    match k.kind {
+        Kind::Real(_) => "real".into(),
+        Kind::Integer(..) => "integer".into(),
+        Kind::Text => "string".into(),
+        Kind::Choice(c) => c
+            .iter()
+            .map(|s| format!("`\"{s}\"`"))
+            .collect::<Vec<_>>()
+            .join(" \\| "),
+        Kind::Bool => "bool".into(),
+        Kind::Reals => "array of reals".into(),
+        Kind::Reference(what) => format!("name of a {what}"),
+        Kind::References(n, what) => format!("array of {n} {what} names"),
+    }
+}
+
+fn default_cell(k: &KeyDef) -> String {
+    match k.default {
+        Default::Required => "**required**".into(),
+        Default::Real(v) => plain(v),
+        Default::Integer(v) => v.to_string(),
+        Default::Bool(v) => v.to_string(),
+        Default::Text(s) => format!("`\"{s}\"`"),
+        Default::Empty => "`[]`".into(),
+        Default::Derived(how) => format!("derived: {how}"),
+        Default::Absent(what) => format!("none ({what})"),
+    }
+}
+
+fn allowed_cell(k: &KeyDef) -> String {
+    let base = match k.kind {
+        Kind::Real(r) => r.condition(),
+        Kind::Integer(lo, hi) => format!("{lo} ≤ value ≤ {hi}"),
+        Kind::Choice(_) | Kind::Bool | Kind::Text | Kind::Reals => "–".into(),
+        Kind::Reference(_) | Kind::References(..) => "an existing element".into(),
+    };
+    if k.also.is_empty() {
+        base
+    } else if base == "–" {
+        k.also.to_string()
+    } else {
+        format!("{base}; {}", k.also)
+    }
+}
+
+fn usual_cell(k: &KeyDef) -> String {
+    match k.usual {
+        None => "–".into(),
+        Some(u) => format!("{} … {}", plain(u.lo), plain(u.hi)),
+    }
+}
+
+/// The meaning column: the `what` text without its leading article and trailing unit.
+fn meaning(k: &KeyDef) -> String {
+    let w = k.what.strip_prefix("the ").unwrap_or(k.what);
+    let w = match w.rfind(" [") {
+        Some(i) if w.ends_with(']') => &w[..i],
+        _ => w,
+    };
+    w.replace('|', "\\|")
+}
+
+/// The README's key table, generated from [`KEYS`]: one table per format, shared sections first.
+pub fn key_table_markdown() -> String {
+    let mut out = String::new();
+    let groups = [
+        (Format::Both, "Both formats"),
+        (Format::Pair, "MODEL.md format (one pair)"),
+        (
+            Format::Drivetrain,
+            "Drivetrain format (DRIVETRAIN.md §4; `NAME` is an element name, `[A-Za-z0-9_-]+`, unique across all elements)",
+        ),
+    ];
+    for (format, title) in groups {
+        out.push_str(&format!("\n**{title}**\n\n"));
+        out.push_str("| key | unit | type | default | allowed | read with | meaning | usual |\n");
+        out.push_str("|---|---|---|---|---|---|---|---|\n");
+        for s in SECTIONS.iter().filter(|s| s.format == format) {
+            for k in keys_of(s.name) {
+                let model_key = match s.name {
+                    "gears" => "a mesh's model",
+                    _ if s.elements => "model",
+                    _ => "mesh.model",
+                };
+                let mut read = k.used.describe(model_key);
+                if k.format == Format::Drivetrain {
+                    read = "drivetrain format only".into();
+                }
+                out.push_str(&format!(
+                    "| `{} {}` | {} | {} | {} | {} | {} | {} | {} |\n",
+                    s.header(),
+                    k.name,
+                    k.unit,
+                    type_cell(k),
+                    default_cell(k),
+                    allowed_cell(k),
+                    if read.is_empty() { "–".into() } else { read },
+                    meaning(k),
+                    usual_cell(k),
+                ));
+            }
+        }
+    }
+    out
 }

@@ -1,6 +1,10 @@
-//! `geardyn check CASE`: validate and print the derived quantities.
+//! `geardyn check CASE`: validate and print the derived quantities (for a drivetrain: senses,
+//! ratios and nominal speeds of the bodies, the meshes, the drive's operating point and the
+//! natural frequencies).
 
 use super::{CaseArgs, CliError};
+use crate::case::{Case, CaseFormat};
+use crate::drivetrain::{MotorLaw, StartKind};
 use crate::dynamics::DerivedQuantities;
 
 /// Arguments of `geardyn check`.
@@ -12,17 +16,108 @@ pub struct Args {
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (_, case, _) = args.case.resolve()?;
+    let format = match case.format {
+        CaseFormat::Pair => "MODEL.md format",
+        CaseFormat::Drivetrain => "drivetrain format",
+    };
     println!(
-        "case {:?} ({}) is valid",
+        "case {:?} ({}, {format}) is valid",
         case.name,
         args.case.case.display()
     );
-    println!("{}", DerivedQuantities::of(&case.pair));
+    match &case.pair {
+        Some(pair) => println!("{}", DerivedQuantities::of(pair)),
+        None => print_drivetrain(&case)?,
+    }
     let samples = case.output_samples();
     let s = &case.simulation;
     println!(
         "window            {} s after a {} s transient: {samples} samples, {} per mesh period",
         s.duration, s.transient, s.samples_per_mesh_period
     );
+    Ok(())
+}
+
+const RPM: f64 = 60.0 / std::f64::consts::TAU;
+
+/// The elements of a drivetrain-format case as the run sees them.
+fn print_drivetrain(case: &Case) -> Result<(), CliError> {
+    let a = case.assembly()?;
+    let dt = &a.drivetrain;
+    let k = &a.kinematics;
+    let speed = case.reference.speed;
+    println!(
+        "{} gears, {} rotors, {} shafts, {} meshes, {} motors, {} loads",
+        dt.gears.len(),
+        dt.rotors.len(),
+        dt.shafts.len(),
+        dt.meshes.len(),
+        dt.motors.len(),
+        dt.loads.len()
+    );
+    let w = dt
+        .bodies()
+        .map(|b| dt.body_name(b).chars().count())
+        .chain(dt.meshes.iter().map(|m| m.name.chars().count() + 7))
+        .max()
+        .unwrap_or(0)
+        .max(16);
+    println!(
+        "{:<w$}  sense  speed ratio  nominal speed [rpm]",
+        "bodies",
+        w = w + 2
+    );
+    for body in dt.bodies() {
+        println!(
+            "  {:<w$} {:>+4}  {:>11.6}  {:>19.3}",
+            dt.body_name(body),
+            k.sense(body),
+            k.ratio(body),
+            k.ratio(body) * speed * RPM
+        );
+    }
+    println!(
+        "{:<w$} contact ratio  mean stiffness [N/m]  mesh frequency [Hz]  phase",
+        "meshes",
+        w = w + 2
+    );
+    for m in &dt.meshes {
+        let f = dt.gears[m.driver].teeth as f64 * k.gear_ratio[m.driver] * speed
+            / std::f64::consts::TAU;
+        println!(
+            "  {:<w$} {:>13.5}  {:>20.5e}  {:>19.3}  {:?}",
+            format!("meshes.{}", m.name),
+            m.geometry.contact_ratio,
+            m.stiffness.mean(),
+            f,
+            m.phase
+        );
+    }
+    let m = &dt.motors[0];
+    let what = match (&m.law, case.start) {
+        (MotorLaw::ConstantSpeed { .. } | MotorLaw::Pi { .. }, _) if m.ramp.is_some() => {
+            "set speed at t = 0, ramped"
+        }
+        (MotorLaw::ConstantSpeed { .. } | MotorLaw::Pi { .. }, _) => "set speed",
+        (MotorLaw::ConstantTorque { .. }, _) => "initial speed",
+        (_, StartKind::Static) => "operating point, where the motor torque balances the loads",
+        _ => "reference of the run-up from rest",
+    };
+    println!(
+        "drive             motors.{}: {:.4} rpm ({what}){}",
+        m.name,
+        speed * RPM,
+        m.law
+            .torque_at(speed)
+            .map(|t| format!(", motor torque {t:.6} N·m"))
+            .unwrap_or_default()
+    );
+    let freqs: Vec<String> = a
+        .natural_modes()
+        .iter()
+        .filter(|n| !n.rigid_body)
+        .map(|n| format!("{:.1}", n.frequency))
+        .collect();
+    println!("natural freq. [Hz] {}", freqs.join(", "));
     Ok(())
 }

@@ -45,11 +45,15 @@ impl CaseArgs {
         Ok(file)
     }
 
-    /// Reads, overrides and resolves the case.
+    /// Reads, overrides and resolves the case; prints a `warning: …` line on stderr for each
+    /// value outside its usual range (the case still runs).
     pub fn resolve(&self) -> Result<(CaseFile, Case, toml::Table), CliError> {
         let file = self.case_file()?;
-        let (case, table) = file.resolve_both()?;
-        Ok((file, case, table))
+        let resolved = file.resolve_all()?;
+        for w in &resolved.warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok((file, resolved.case, resolved.table))
     }
 }
 

@@ -15,7 +15,8 @@ pub struct Args {
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (_, case, _) = args.case.resolve()?;
-    let modes = Assembly::of_pair(&case.pair).natural_modes();
+    let pair = case.pair_for("geardyn modes")?;
+    let modes = Assembly::of_pair(pair).natural_modes();
     if args.json {
         let text =
             serde_json::to_string_pretty(&modes).map_err(|e| CliError::Failed(e.to_string()))?;
@@ -25,7 +26,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     println!(
         "Modes of {:?} linearised in contact at the mean mesh stiffness {:.5e} N/m, ρ = 0",
         case.name,
-        case.pair.stiffness.mean()
+        pair.stiffness.mean()
     );
     println!("Shapes are mass-normalised; x, y in m/√kg, θ in rad/√kg. Mesh share: strain energy in the mesh spring.");
     println!(

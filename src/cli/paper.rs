@@ -55,7 +55,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             );
         }
     }
-    base.resolve()?;
+    base.resolve()?.pair_for("geardyn paper")?;
     let mut config = StudyConfig::paper(base);
     config.window = args.window;
     create_out_dir(&args.out)?;

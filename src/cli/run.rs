@@ -4,7 +4,7 @@
 
 use super::{create_out_dir, CaseArgs, CliError};
 use crate::output::{summary::RunSummary, timeseries, write_atomic};
-use crate::simulation::{Recorder, Simulation};
+use crate::simulation::Recorder;
 use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
@@ -48,7 +48,8 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             reason: "at least 1".into(),
         });
     }
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    case.pair_for("geardyn run")?;
+    let sim = case.simulation()?;
     let started = Instant::now();
     let mut rec = Recorder::default();
     let end = sim.run(&mut rec)?;

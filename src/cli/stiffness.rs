@@ -98,8 +98,12 @@ fn zone_mean(x: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
 
 /// Summary of a case's stiffness; the energy model's own quadrature means when it has one.
 pub fn summarize(case: &Case, tvms: Option<&EnergyTvms>) -> CurveSummary {
-    let model = &case.pair.stiffness;
-    let eps = case.pair.geometry.contact_ratio;
+    let pair = case
+        .pair
+        .as_ref()
+        .expect("geardyn stiffness checks for a pair");
+    let model = &pair.stiffness;
+    let eps = pair.geometry.contact_ratio;
     let (x, y) = exact_curve(model, 20_000);
     let min = y.iter().copied().fold(f64::INFINITY, f64::min);
     let max = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -132,11 +136,19 @@ pub fn summarize(case: &Case, tvms: Option<&EnergyTvms>) -> CurveSummary {
 }
 
 fn resolve_compare(path: &std::path::Path) -> Result<Case, CliError> {
-    Ok(CaseFile::read(path)?.resolve()?)
+    let case = CaseFile::read(path)?.resolve()?;
+    case.pair_for("geardyn stiffness --compare")?;
+    Ok(case)
+}
+
+/// The pair's stiffness model (the command checks for a MODEL.md-format case first).
+fn model_of(case: &Case) -> &StiffnessModel {
+    &case.pair.as_ref().expect("checked for a pair").stiffness
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (_, case, _) = args.case.resolve()?;
+    case.pair_for("geardyn stiffness")?;
     if !(2..=1_000_000).contains(&args.samples) {
         return Err(CliError::Flag {
             flag: "--samples",
@@ -151,7 +163,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .transpose()?;
     let n = args.samples;
     let tvms = energy.as_ref().map(|e| e.tvms(n));
-    let exact_energy = matches!(case.pair.stiffness, StiffnessModel::Table(_)) && tvms.is_some();
+    let exact_energy = matches!(model_of(&case), StiffnessModel::Table(_)) && tvms.is_some();
 
     // stiffness.csv
     let mut csv = String::from("mesh_fraction,k_total");
@@ -174,7 +186,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         let j = i % n; // u = 1 repeats u = 0
         let k = match &tvms {
             Some(t) if exact_energy => t.k_total[j],
-            _ => case.pair.stiffness.stiffness(u - u.floor()),
+            _ => model_of(&case).stiffness(u - u.floor()),
         };
         write!(csv, "{u},{k:e}").unwrap();
         if let Some(t) = &tvms {
@@ -204,9 +216,9 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     // The figure.
     let s = summarize(&case, tvms.as_ref());
     let d = s.contact_ratio - 1.0;
-    let (x, y) = exact_curve(&case.pair.stiffness, 2000);
+    let (x, y) = exact_curve(model_of(&case), 2000);
     let label = |c: &Case| {
-        let what = match c.pair.stiffness.name() {
+        let what = match model_of(c).name() {
             "table" if c.energy.is_some() => "energy",
             name => name,
         };
@@ -252,7 +264,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     }
     fig = fig.with_series(total); // on top of its pairs
     if let Some(o) = &other {
-        let (ox, oy) = exact_curve(&o.pair.stiffness, 2000);
+        let (ox, oy) = exact_curve(model_of(o), 2000);
         fig = fig.with_series(Series::line(label(o), ox, oy).color(6));
     }
     let c = next();

@@ -111,7 +111,11 @@ impl RunSummary {
         };
         let grid = sim.grid(0.0);
         let mesh_force = SignalStats::of(&column(&|s| s.mesh.force))?;
-        let static_force = case.pair.static_mesh_force();
+        let pair = case
+            .pair
+            .as_ref()
+            .expect("geardyn run summarises a MODEL.md-format case");
+        let static_force = pair.static_mesh_force();
         let st = &end.statistics;
         Ok(Self {
             geardyn_version: env!("CARGO_PKG_VERSION"),
@@ -137,7 +141,7 @@ impl RunSummary {
                 interval: grid.interval,
                 samples: rec.len(),
             },
-            derived: DerivedQuantities::of(&case.pair),
+            derived: DerivedQuantities::of(pair),
             solver: Solver {
                 method: match case.simulation.method {
                     crate::dynamics::Method::Dopri5 => "dopri5".into(),

@@ -443,13 +443,20 @@ pub fn run_case(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<C
     file.resolve()
 }
 
+/// The pair of a study case (`geardyn paper` checks that its base is a MODEL.md-format case).
+fn pair_of(case: &Case) -> &crate::dynamics::GearPair {
+    case.pair
+        .as_ref()
+        .expect("the paper study runs a MODEL.md-format case")
+}
+
 /// Window length [s] and revolutions of `family` under `policy`.
 pub fn family_window(case: &Case, family: Eccentric, policy: WindowPolicy) -> (f64, f64) {
     let teeth = match family {
-        Eccentric::Pinion => case.pair.pinion.teeth,
-        Eccentric::Gear => case.pair.gear.teeth,
+        Eccentric::Pinion => pair_of(case).pinion.teeth,
+        Eccentric::Gear => pair_of(case).gear.teeth,
     } as f64;
-    let rev = teeth * case.pair.mesh_period();
+    let rev = teeth * pair_of(case).mesh_period();
     let d = case.simulation.duration;
     match policy {
         WindowPolicy::WholeRevolutions => {
@@ -462,7 +469,7 @@ pub fn family_window(case: &Case, family: Eccentric, policy: WindowPolicy) -> (f
 
 fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunResult, StudyError> {
     let case = run_case(config, spec, duration)?;
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(pair_of(&case), &case.simulation);
     let mut rec = Recorder::default();
     let end = sim
         .run(&mut rec)
@@ -479,8 +486,8 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
     let stats = SignalStats::of(&dte).map_err(an)?;
     let n = case.simulation.samples_per_mesh_period as usize;
     let teeth = match spec.family {
-        Eccentric::Pinion => case.pair.pinion.teeth,
-        Eccentric::Gear => case.pair.gear.teeth,
+        Eccentric::Pinion => pair_of(&case).pinion.teeth,
+        Eccentric::Gear => pair_of(&case).gear.teeth,
     } as usize;
     let residual = |shift: usize| {
         if dte.len() <= shift || stats.p2p == 0.0 {
@@ -731,14 +738,14 @@ pub fn run_study(
         return Err(StudyError::Config("phases_deg is empty".into()));
     }
     let (base, resolved) = config.base.resolve_both()?;
-    let derived = DerivedQuantities::of(&base.pair);
-    let modes: Vec<(f64, f64)> = Assembly::of_pair(&base.pair)
+    let derived = DerivedQuantities::of(pair_of(&base));
+    let modes: Vec<(f64, f64)> = Assembly::of_pair(pair_of(&base))
         .natural_modes()
         .iter()
         .filter(|m| !m.rigid_body)
         .map(|m| (m.frequency, m.mesh_energy_fraction[0]))
         .collect();
-    let f_mesh = base.pair.mesh_frequency();
+    let f_mesh = pair_of(&base).mesh_frequency();
 
     // Plan: every distinct (family, ρ, β) once.
     let rho_max = *config.levels.last().unwrap();
@@ -905,7 +912,7 @@ pub fn run_study(
         combine(|f| &f.claim2),
         combine(|f| &f.claim3),
     ];
-    let backlash = base.pair.mesh.backlash;
+    let backlash = pair_of(&base).mesh.backlash;
     Ok(StudyResult {
         case: base.name.clone(),
         source: config.base.source().to_string(),
@@ -1007,7 +1014,7 @@ mod tests {
     #[test]
     fn whole_revolution_windows_cover_the_duration() {
         let case = CaseFile::paper().resolve().unwrap();
-        let tm = case.pair.mesh_period();
+        let tm = pair_of(&case).mesh_period();
         let (w, n) = family_window(&case, Eccentric::Pinion, WindowPolicy::WholeRevolutions);
         assert_eq!(n, 4.0);
         assert!((w - 92.0 * tm).abs() < 1e-15);

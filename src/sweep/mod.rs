@@ -74,7 +74,6 @@ use std::io::{self, BufRead, BufReader, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use steady::{PeriodTest, SteadySink, SteadyState};
-use toml::Value;
 
 /// One swept parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -228,39 +227,21 @@ impl SweepSpec {
             set_number(&mut file, &a.key, v)?;
         }
         let mut case = file.resolve()?;
-        let tm = case.pair.mesh_period();
+        let tm = case.mesh_period();
         if let Some(n) = self.mesh_periods {
             case.simulation.duration = n as f64 * tm;
         }
         if let Some(n) = self.transient_periods {
             case.simulation.transient = n as f64 * tm;
         }
-        Ok(Simulation::new(&case.pair, &case.simulation))
+        case.simulation()
     }
 }
 
-/// Sets a numeric key: as an integer if the key holds an integer (teeth, …) and the value is
-/// whole, else as a float.
+/// Sets a numeric key: as an integer where the key table says it is an integer key (teeth, …)
+/// and the value is whole, else as a float.
 fn set_number(file: &mut CaseFile, key: &str, value: f64) -> Result<(), CaseError> {
-    let (section, name) = key.split_once('.').unwrap_or((key, ""));
-    let is_int = matches!(
-        file.table().get(section).and_then(|s| s.get(name)),
-        Some(Value::Integer(_))
-    );
-    if is_int && value.fract() == 0.0 {
-        file.set_value(key, Value::Integer(value as i64))
-    } else {
-        file.set_value(key, Value::Float(value))?;
-        // A key whose default is an integer may still reject a float: retry as an integer.
-        if value.fract() == 0.0 && file.resolve().is_err() {
-            let mut alt = file.clone();
-            alt.set_value(key, Value::Integer(value as i64))?;
-            if alt.resolve().is_ok() {
-                *file = alt;
-            }
-        }
-        Ok(())
-    }
+    file.set_number(key, value)
 }
 
 /// State carried from one point of a chain to the next (all f64 stored bit-exactly).
