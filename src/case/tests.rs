@@ -1,7 +1,14 @@
+use super::resolve::rad_per_s;
 use super::*;
-use crate::dynamics::{Equations, InitialState, Method};
+use crate::drivetrain::{BodyRef, LoadLaw, MotorLaw};
+use crate::dynamics::{InitialState, Method};
 use crate::mesh::{MeshPhase, StiffnessModel};
 use std::f64::consts::PI;
+
+/// The pair of a MODEL.md-format case.
+fn pair(case: &Case) -> &GearPair {
+    case.pair.as_ref().expect("a MODEL.md-format case")
+}
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)
@@ -13,7 +20,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 #[test]
 fn paper_case_resolves_to_table_1_and_model_defaults() {
     let case = Case::paper();
-    let p = &case.pair;
+    let p = pair(&case);
     assert_eq!(case.name, "paper");
     assert_eq!((p.pinion.teeth, p.gear.teeth), (23, 47));
     assert_eq!((p.pinion.mass, p.gear.mass), (0.21, 0.37));
@@ -120,9 +127,9 @@ fn set_accepts_quoted_and_bare_strings_alike() {
     assert_eq!(quoted, bare);
     assert_eq!(quoted, spaced);
     let case = bare.resolve().unwrap();
-    let kbar = Case::paper().pair.stiffness.mean();
+    let kbar = pair(&Case::paper()).stiffness.mean();
     assert_eq!(
-        case.pair.stiffness,
+        pair(&case).stiffness,
         StiffnessModel::Constant { stiffness: kbar }
     );
 }
@@ -140,7 +147,7 @@ fn set_takes_numbers_and_derived_defaults_follow() {
     file.set("simulation.rk4_steps_per_mesh_period=400")
         .unwrap();
     let case = file.resolve().unwrap();
-    let p = &case.pair;
+    let p = pair(&case);
     assert_eq!(p.input_torque, 80.0);
     assert!(close(p.output_torque, 80.0 * 47.0 / 23.0, 1e-13));
     assert!(close(p.input_speed, 50.0 * PI, 1e-15));
@@ -163,9 +170,9 @@ fn contact_ratio_two_or_more_is_only_for_the_constant_model() {
     assert!(file.resolve().is_err());
     file.set("mesh.model=constant").unwrap();
     let case = file.resolve().unwrap();
-    assert!(case.pair.geometry.contact_ratio > 2.0);
+    assert!(pair(&case).geometry.contact_ratio > 2.0);
     file.set("geometry.contact_ratio=2.5").unwrap();
-    assert_eq!(file.resolve().unwrap().pair.geometry.contact_ratio, 2.5);
+    assert_eq!(pair(&file.resolve().unwrap()).geometry.contact_ratio, 2.5);
 }
 
 #[test]
@@ -173,7 +180,7 @@ fn per_axis_bearing_overrides_replace_only_their_axis() {
     let mut file = CaseFile::paper();
     file.set("bearings.gear_stiffness_y=1e8").unwrap();
     file.set("bearings.pinion_damping_x=0").unwrap();
-    let p = file.resolve().unwrap().pair;
+    let p = file.resolve().unwrap().pair.unwrap();
     assert_eq!(p.gear_bearing.stiffness_y, 1e8);
     assert_eq!(p.gear_bearing.stiffness_x, 6.56e7);
     assert_eq!(p.pinion_bearing.damping_x, 0.0);
@@ -369,18 +376,20 @@ fn resolved_table_covers_exactly_the_schema_for_every_stiffness_model() {
             .resolved_table()
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let mut count = 0;
-        for spec in schema::SECTIONS {
-            for key in spec.keys {
-                let full = format!("{}.{}", spec.name, key.name);
-                let expected =
-                    !MODEL_SPECIFIC.contains(&full.as_str()) || used.contains(&full.as_str());
-                let has = resolved
-                    .get(spec.name)
-                    .and_then(|s| s.get(key.name))
-                    .is_some();
-                assert_eq!(has, expected, "{name}: {full}");
-                count += expected as usize;
-            }
+        let pair_keys = schema::KEYS.iter().filter(|k| {
+            let s = schema::section(k.section).unwrap();
+            s.format != schema::Format::Drivetrain && k.format != schema::Format::Drivetrain
+        });
+        for key in pair_keys {
+            let full = format!("{}.{}", key.section, key.name);
+            let expected =
+                !MODEL_SPECIFIC.contains(&full.as_str()) || used.contains(&full.as_str());
+            let has = resolved
+                .get(key.section)
+                .and_then(|s| s.get(key.name))
+                .is_some();
+            assert_eq!(has, expected, "{name}: {full}");
+            count += expected as usize;
         }
         let total: usize = resolved.values().map(|s| s.as_table().unwrap().len()).sum();
         assert_eq!(total, count, "{name}");
@@ -396,27 +405,27 @@ fn energy_model_feeds_its_contact_ratio_and_switches_to_the_dynamics() {
     let input = case.energy.expect("energy input kept");
     let model = crate::mesh::EnergyModel::new(input).unwrap();
     let eps = model.mesh.contact_ratio;
-    assert_eq!(case.pair.geometry.contact_ratio, eps);
+    assert_eq!(pair(&case).geometry.contact_ratio, eps);
     assert!(
-        (eps - Case::paper().pair.geometry.contact_ratio).abs() < 1e-9,
+        (eps - pair(&Case::paper()).geometry.contact_ratio).abs() < 1e-9,
         "unshifted: same ε"
     );
-    let StiffnessModel::Table(t) = &case.pair.stiffness else {
+    let StiffnessModel::Table(t) = &pair(&case).stiffness else {
         panic!("energy → table")
     };
     assert_eq!(t.switches(), &[0.0, eps - 1.0]);
-    let rel = (case.pair.stiffness.mean() - model.tvms(64).mean).abs() / model.tvms(64).mean;
+    let rel = (pair(&case).stiffness.mean() - model.tvms(64).mean).abs() / model.tvms(64).mean;
     assert!(rel < 1e-5, "table mean vs quadrature mean: {rel}");
     let mut shifted = energy_file();
     shifted.set("pinion.profile_shift=0.3").unwrap();
     shifted.set("gear.profile_shift=-0.3").unwrap();
     let s = shifted.resolve().unwrap();
-    assert!((s.pair.geometry.contact_ratio - eps).abs() > 1e-3);
+    assert!((pair(&s).geometry.contact_ratio - eps).abs() > 1e-3);
     let mut positive = energy_file();
     positive.set("pinion.profile_shift=0.4").unwrap();
     let p = positive.resolve().unwrap();
     let pm = crate::mesh::EnergyModel::new(p.energy.unwrap()).unwrap();
-    assert_eq!(p.pair.geometry.contact_ratio, pm.mesh.contact_ratio);
+    assert_eq!(pair(&p).geometry.contact_ratio, pm.mesh.contact_ratio);
     assert!(
         pm.mesh.contact_ratio < eps,
         "x1 + x2 > 0 widens the centre distance: ε falls"
@@ -430,13 +439,13 @@ fn table_file_is_read_relative_to_the_case_and_may_close_the_period() {
         "[]",
     );
     let case = file.resolve().unwrap();
-    let k = &case.pair.stiffness;
+    let k = &pair(&case).stiffness;
     assert_eq!(k.stiffness(0.25), 2.5e8);
     assert_eq!(k.stiffness(0.75), 2.5e8);
     assert!((k.mean() - 2.5e8).abs() < 1.0);
     // With a switch at 0, the row at 1 is the left limit of the last piece.
     let (_d, file) = table_file("mesh_fraction,stiffness\n0,1e8\n1,2e8\n", "[0.0]");
-    let k = file.resolve().unwrap().pair.stiffness;
+    let k = file.resolve().unwrap().pair.unwrap().stiffness;
     assert!((k.stiffness(0.5) - 1.5e8).abs() < 1.0);
 }
 
@@ -533,7 +542,9 @@ fn bad_inputs_name_the_key_and_the_value_given() {
         (Set(&["simulation.max_steps=1.5"]), "simulation.max_steps", "1.5"),
         (Set(&[r#"case.name="""#]), "case.name", r#""""#),
         (Set(&["mesh.dampingratio=0.1"]), "mesh.dampingratio", "damping_ratio"),
-        (Set(&["gears.teeth=3"]), "[gears]", "[pinion]"),
+        (Set(&["gears.teeth=3"]), "gears.teeth", "gears.NAME.teeth"),
+        (Set(&["gears.pinion.teeth=3"]), "gears.pinion.teeth", "MODEL.md format ([pinion]"),
+        (Set(&["nosuch.teeth=3"]), "[nosuch]", "[pinion]"),
         (Set(&["mesh.damping_ratio"]), "mesh.damping_ratio", "section.key=value"),
         (Set(&["damping_ratio=0.1"]), "damping_ratio=0.1", "section.key=value"),
         (Set(&["=0.1"]), "=0.1", "section.key=value"),
@@ -706,7 +717,7 @@ fn short_run(file: &CaseFile) -> (crate::simulation::Simulation, crate::simulati
     file.set("simulation.transient=0.005").unwrap();
     file.set("simulation.duration=0.01").unwrap();
     let case = file.resolve().unwrap();
-    let sim = crate::simulation::Simulation::new(&case.pair, &case.simulation);
+    let sim = case.simulation().unwrap();
     let mut rec = crate::simulation::Recorder::default();
     sim.run(&mut rec).unwrap();
     (sim, rec)
@@ -724,7 +735,7 @@ fn fourier_mean_only_run_is_the_constant_stiffness_run_exactly() {
     fourier.set("mesh.fourier_mean=2.2e8").unwrap();
     let (_, a) = short_run(&constant);
     let (_, b) = short_run(&fourier);
-    assert!(a.samples.len() > 100);
+    assert!(a.len() > 100);
     assert_eq!(a.dte(), b.dte());
     // An explicit all-zero harmonic list is the same series.
     fourier.set("mesh.fourier_amplitudes=[0.0, 0.0]").unwrap();
@@ -736,7 +747,7 @@ fn fourier_mean_only_run_is_the_constant_stiffness_run_exactly() {
 /// rectangular run, sample for sample.
 #[test]
 fn table_of_the_rectangular_wave_reproduces_the_rectangular_run() {
-    let eps = Case::paper().pair.geometry.contact_ratio;
+    let eps = pair(&Case::paper()).geometry.contact_ratio;
     let d = eps - 1.0;
     let (_dir, mut table) = table_file(
         &format!("mesh_fraction,stiffness\n0,2.5e8\n{d},1.3e8\n"),
@@ -768,13 +779,18 @@ fn table_of_the_rectangular_wave_reproduces_the_rectangular_run() {
 fn angle_driven_mesh_switches_where_the_pinion_angle_crosses_the_switch_positions() {
     let mut angle = CaseFile::paper();
     angle.set("mesh.phase=angle").unwrap();
-    let (sim, rec) = short_run(&angle);
-    let model = &sim.pair.stiffness;
-    let timed = Equations::new(&Case::paper().pair);
+    let (_, rec) = short_run(&angle);
+    let paper = Case::paper();
+    let p = pair(&paper);
+    let model = &p.stiffness;
+    let z1 = p.pinion.teeth as f64;
+    // u = z1·(ω1·t + θ1)/2π for the angle-driven mesh, z1·ω1·t/2π for the time-driven one.
+    let angle_u = |t: f64, y: &[f64]| z1 * (p.input_speed * t + y[2]) / (2.0 * PI);
+    let time_u = |t: f64| z1 * p.input_speed * t / (2.0 * PI);
     let (mut differ, mut checked) = (0, 0);
-    for s in &rec.samples {
-        let u = sim.equations.mesh_position(s.t, &s.state);
-        let near_switch = [0.0, sim.pair.geometry.contact_ratio - 1.0, 1.0]
+    for s in rec.samples() {
+        let u = angle_u(s.t, s.state);
+        let near_switch = [0.0, p.geometry.contact_ratio - 1.0, 1.0]
             .iter()
             .any(|&w| (u.fract() - w).abs() < 1e-9);
         if near_switch {
@@ -782,7 +798,7 @@ fn angle_driven_mesh_switches_where_the_pinion_angle_crosses_the_switch_position
         }
         checked += 1;
         assert_eq!(s.mesh.stiffness, model.stiffness(u), "t = {}, u = {u}", s.t);
-        if model.stiffness(timed.mesh_position(s.t, &s.state)) != s.mesh.stiffness {
+        if model.stiffness(time_u(s.t)) != s.mesh.stiffness {
             differ += 1;
         }
     }
@@ -809,8 +825,8 @@ fn fourier_fit_keeps_the_mean_of_the_model_it_fits() {
     let mut file = CaseFile::paper();
     file.set("mesh.model=fourier").unwrap();
     file.set("mesh.fourier_fit_harmonics=8").unwrap();
-    let k = file.resolve().unwrap().pair.stiffness;
-    assert!((k.mean() - Case::paper().pair.stiffness.mean()).abs() < 1e-6 * k.mean());
+    let k = file.resolve().unwrap().pair.unwrap().stiffness;
+    assert!((k.mean() - pair(&Case::paper()).stiffness.mean()).abs() < 1e-6 * k.mean());
     let StiffnessModel::Fourier { harmonics, .. } = &k else {
         panic!()
     };
@@ -819,7 +835,536 @@ fn fourier_fit_keeps_the_mean_of_the_model_it_fits() {
     e.set("mesh.model=fourier").unwrap();
     e.set("mesh.fourier_fit_harmonics=4").unwrap();
     e.set("mesh.fourier_fit_model=energy").unwrap();
-    let fe = e.resolve().unwrap().pair.stiffness;
-    let table = energy_file().resolve().unwrap().pair.stiffness;
+    let fe = e.resolve().unwrap().pair.unwrap().stiffness;
+    let table = energy_file().resolve().unwrap().pair.unwrap().stiffness;
     assert!((fe.mean() - table.mean()).abs() < 1e-9 * table.mean());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The drivetrain format (DRIVETRAIN.md §4), the key table, warnings.
+
+const CASE_FILES: &[(&str, &str)] = &[
+    ("cases/paper.toml", include_str!("../../cases/paper.toml")),
+    (
+        "cases/paper-energy.toml",
+        include_str!("../../cases/paper-energy.toml"),
+    ),
+    (
+        "cases/paper-drivetrain.toml",
+        include_str!("../../cases/paper-drivetrain.toml"),
+    ),
+    (
+        "cases/paper-pi.toml",
+        include_str!("../../cases/paper-pi.toml"),
+    ),
+    (
+        "cases/two-stage.toml",
+        include_str!("../../cases/two-stage.toml"),
+    ),
+    ("cases/runup.toml", include_str!("../../cases/runup.toml")),
+];
+
+fn case_file(name: &str) -> CaseFile {
+    let (source, text) = CASE_FILES
+        .iter()
+        .find(|(s, _)| s.ends_with(&format!("/{name}.toml")))
+        .unwrap_or_else(|| panic!("no case {name}"));
+    CaseFile::parse(text, source).unwrap()
+}
+
+/// `name` with the `--set` assignments applied.
+fn case_with(name: &str, sets: &[&str]) -> CaseFile {
+    let mut f = case_file(name);
+    for a in sets {
+        f.set(a).unwrap_or_else(|e| panic!("{a}: {e}"));
+    }
+    f
+}
+
+/// A run of `mesh_periods` mesh periods (transient `transient` periods) of `file`.
+fn periods_run(
+    file: &CaseFile,
+    transient: f64,
+    mesh_periods: f64,
+) -> (crate::simulation::Simulation, crate::simulation::Recorder) {
+    let mut case = file.resolve().unwrap();
+    let tm = case.mesh_period();
+    case.simulation.transient = transient * tm;
+    case.simulation.duration = mesh_periods * tm;
+    let sim = case.simulation().unwrap();
+    let mut rec = crate::simulation::Recorder::default();
+    sim.run(&mut rec)
+        .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+    (sim, rec)
+}
+
+/// Every case file resolves without a warning, round-trips through its resolved table, and
+/// runs a few mesh periods to finite DTE.
+#[test]
+fn every_case_file_resolves_round_trips_and_runs_a_few_mesh_periods() {
+    for (source, text) in CASE_FILES {
+        let file = CaseFile::parse(text, source).unwrap();
+        let (case, warnings) = file
+            .resolve_with_warnings()
+            .unwrap_or_else(|e| panic!("{source}: {e}"));
+        assert!(warnings.is_empty(), "{source}: {warnings:?}");
+        round_trip(&file);
+        let (_, rec) = periods_run(&file, 1.0, 4.0);
+        let n = case.simulation.samples_per_mesh_period as usize;
+        assert_eq!(rec.len(), 4 * n, "{source}");
+        assert!(rec.dte().iter().all(|d| d.is_finite()), "{source}");
+    }
+}
+
+/// Full runs of every case, with their wall times (`cargo test --lib case_runs -- --ignored
+/// --nocapture`).
+#[test]
+#[ignore]
+fn case_runs_report_their_wall_times() {
+    for (source, text) in CASE_FILES {
+        let case = CaseFile::parse(text, source).unwrap().resolve().unwrap();
+        let sim = case.simulation().unwrap();
+        let mut rec = crate::simulation::Recorder::default();
+        let started = std::time::Instant::now();
+        let end = sim.run(&mut rec).unwrap();
+        let d = rec.dte();
+        let (lo, hi) = d
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        println!(
+            "{source}: {:.3} s simulated, {} samples, {} steps, {} contact events, DTE {lo:.4e} … {hi:.4e} m in {:.3} s",
+            end.end.time,
+            rec.len(),
+            end.statistics.accepted_steps,
+            rec.events.len(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+}
+
+/// For the MODEL.md format, `Case::simulation` is exactly `Simulation::new` of the pair.
+#[test]
+fn pair_case_simulation_is_the_pair_simulation() {
+    let mut file = CaseFile::paper();
+    file.set("pinion.eccentricity=1e-3").unwrap();
+    file.set("simulation.duration=0.01").unwrap();
+    let case = file.resolve().unwrap();
+    assert_eq!(case.format, CaseFormat::Pair);
+    assert_eq!(case.drivetrain, Drivetrain::from_pair(pair(&case)));
+    let via_case = case.simulation().unwrap();
+    let via_pair = crate::simulation::Simulation::new(pair(&case), &case.simulation);
+    let (mut a, mut b) = (
+        crate::simulation::Recorder::default(),
+        crate::simulation::Recorder::default(),
+    );
+    via_case.run(&mut a).unwrap();
+    via_pair.run(&mut b).unwrap();
+    assert_eq!(a.dte(), b.dte());
+    assert_eq!(case.mesh_period(), pair(&case).mesh_period());
+    assert_eq!(case.output_samples(), a.len() as u64);
+    // "rest" in the MODEL.md format is the nominal rotation undeflected.
+    file.set("simulation.initial_state=rest").unwrap();
+    assert_eq!(file.resolve().unwrap().start, StartKind::Nominal);
+}
+
+/// cases/paper-drivetrain.toml is cases/paper.toml: the same gears and mesh, the balanced load
+/// is T1·R2/R1, and the whole DTE agrees to 1e-12 m.
+#[test]
+fn paper_in_the_drivetrain_format_gives_the_paper_dte() {
+    let paper = Case::paper();
+    let dt = case_file("paper-drivetrain").resolve().unwrap();
+    assert_eq!(dt.format, CaseFormat::Drivetrain);
+    assert!(dt.pair.is_none());
+    let from_pair = &paper.drivetrain;
+    assert_eq!(dt.drivetrain.gears, from_pair.gears);
+    assert_eq!(dt.drivetrain.meshes, from_pair.meshes);
+    assert_eq!(dt.drivetrain.motors, from_pair.motors);
+    let LoadLaw::Balanced { torque } = dt.drivetrain.loads[0].law else {
+        panic!("balanced load")
+    };
+    assert!(close(torque, pair(&paper).output_torque, 1e-14), "{torque}");
+    assert_eq!(
+        (dt.reference, dt.time_speed),
+        (paper.reference, paper.time_speed)
+    );
+    assert_eq!(dt.start, StartKind::Static);
+    assert_eq!(dt.simulation, paper.simulation);
+    let run = |c: &Case| {
+        let mut rec = crate::simulation::Recorder::default();
+        c.simulation().unwrap().run(&mut rec).unwrap();
+        rec.dte()
+    };
+    let (a, b) = (run(&paper), run(&dt));
+    assert_eq!(a.len(), 9200);
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12, "largest DTE difference {worst:e} m");
+}
+
+/// Senses, ratios, shafts from diameter/length/G and the balanced torque of the two-stage box.
+#[test]
+fn two_stage_senses_ratios_shafts_and_balanced_load() {
+    let case = case_file("two-stage").resolve().unwrap();
+    let a = case.assembly().unwrap();
+    let dt = &case.drivetrain;
+    let k = &a.kinematics;
+    let gear = |n: &str| BodyRef::Gear(dt.gears.iter().position(|g| g.name == n).unwrap());
+    // Elements in file order, not alphabetical: the first motor drives, the first mesh is the grid's.
+    let names: Vec<&str> = dt.gears.iter().map(|g| g.name.as_str()).collect();
+    assert_eq!(names, ["pinion1", "gear1", "pinion2", "gear2"]);
+    assert_eq!(dt.rotors[0].name, "motor_rotor");
+    assert_eq!(k.root, BodyRef::Rotor(0));
+    let (i1, i2) = (21.0 / 67.0, 19.0 / 71.0);
+    for (body, sense, ratio) in [
+        (gear("pinion1"), 1, 1.0),
+        (gear("gear1"), -1, i1),
+        (gear("pinion2"), -1, i1),
+        (gear("gear2"), 1, i1 * i2),
+        (BodyRef::Rotor(1), 1, i1 * i2),
+    ] {
+        assert_eq!(k.sense(body), sense, "{body:?}");
+        assert!(close(k.ratio(body), ratio, 1e-14), "{body:?}");
+    }
+    let s = &dt.shafts[1];
+    let expected = 80e9 * PI * 0.055f64.powi(4) / (32.0 * 0.12);
+    assert!(close(s.stiffness, expected, 1e-14), "{}", s.stiffness);
+    assert_eq!(dt.shafts[0].stiffness, 8.0e4);
+    assert!(matches!(dt.motors[0].law, MotorLaw::Pi { .. }));
+    assert_eq!(case.time_speed, rad_per_s(1480.0));
+    // A constant-torque motor with a balanced load: the torque through both stages.
+    let balanced = case_with(
+        "two-stage",
+        &[
+            "motors.drive.model=constant_torque",
+            "loads.process.model=balanced",
+        ],
+    );
+    let mut table = balanced.table().clone();
+    let motor = table["motors"]["drive"].as_table_mut().unwrap();
+    for key in ["speed_rpm", "kp", "ki", "torque_limit"] {
+        motor.remove(key);
+    }
+    motor.insert("torque".into(), Value::Float(126.0));
+    motor.insert("initial_speed_rpm".into(), Value::Float(1480.0));
+    table["loads"]["process"]
+        .as_table_mut()
+        .unwrap()
+        .remove("torque");
+    let text = toml::to_string(&table).unwrap();
+    let c = CaseFile::parse(&text, "balanced.toml")
+        .unwrap()
+        .resolve()
+        .unwrap();
+    let LoadLaw::Balanced { torque } = c.drivetrain.loads[0].law else {
+        panic!()
+    };
+    assert!(close(torque, 126.0 / (i1 * i2), 1e-13), "{torque}");
+    assert_eq!(c.time_speed, rad_per_s(1480.0));
+}
+
+/// An induction motor: from rest the reference is 0 (or `initial_speed_rpm`); a static start
+/// runs at the operating point, where the motor torque balances the reflected load.
+#[test]
+fn induction_motor_reference_is_the_operating_point_of_a_static_start() {
+    let rest = case_file("runup").resolve().unwrap();
+    assert_eq!(rest.start, StartKind::Rest);
+    assert_eq!(rest.reference.speed, 0.0);
+    let given = case_with("runup", &["motors.motor.initial_speed_rpm=1400"]);
+    assert_eq!(given.resolve().unwrap().reference.speed, rad_per_s(1400.0));
+    let static_start = case_with("runup", &["simulation.initial_state=static"]);
+    let case = static_start.resolve().unwrap();
+    assert_eq!(case.start, StartKind::Static);
+    let w = case.reference.speed;
+    let dt = &case.drivetrain;
+    let q = 20.0 / 41.0;
+    let load = q * dt.loads[0].law.torque_at(q * w);
+    let motor = dt.motors[0].law.torque_at(w).unwrap();
+    assert!((motor - load).abs() < 1e-9 * load, "{motor} vs {load}");
+    let rpm = w * 60.0 / (2.0 * PI);
+    assert!((1450.0..1500.0).contains(&rpm), "{rpm} rpm");
+    // The static start is static: a short run stays at the operating point.
+    let (sim, rec) = periods_run(&static_start, 0.0, 20.0);
+    let y = &rec.sample(rec.len() - 1).state;
+    let speed = sim.assembly.body_speed(0, rec.times()[rec.len() - 1], y);
+    assert!((speed - w).abs() < 1e-3 * w, "{speed} vs {w}");
+    // The run-up from rest ends at the same operating point.
+    let mut rec = crate::simulation::Recorder::default();
+    let sim = rest.simulation().unwrap();
+    sim.run(&mut rec).unwrap();
+    let last = rec.len() - 1;
+    let speed = sim
+        .assembly
+        .body_speed(0, rec.times()[last], rec.sample(last).state);
+    assert!(
+        (speed - w).abs() < 2e-3 * w,
+        "run-up ends at {speed}, operating point {w}"
+    );
+}
+
+/// `--set` and sweeps address element keys as `table.NAME.key`; integer keys stay integers.
+#[test]
+fn set_and_sweeps_address_element_keys() {
+    let mut f = case_file("paper-drivetrain");
+    f.set("gears.pinion.eccentricity=3e-3").unwrap();
+    f.set("motors.motor.torque=60").unwrap();
+    let c = f.resolve().unwrap();
+    assert_eq!(c.drivetrain.gears[0].eccentricity, 3e-3);
+    assert_eq!(
+        c.drivetrain.motors[0].law,
+        MotorLaw::ConstantTorque { torque: 60.0 }
+    );
+    f.set_number("gears.pinion.teeth", 25.0).unwrap();
+    assert_eq!(f.table()["gears"]["pinion"]["teeth"], Value::Integer(25));
+    assert_eq!(f.resolve().unwrap().drivetrain.gears[0].teeth, 25);
+    f.set_number("gears.pinion.mass", 1.0).unwrap();
+    assert_eq!(f.table()["gears"]["pinion"]["mass"], Value::Float(1.0));
+    let inertia = f.get_f64("gears.gear.inertia").unwrap();
+    assert!(close(inertia, 0.5 * 0.37 * 0.058_75 * 0.058_75, 1e-14));
+    assert_eq!(f.get_f64("meshes.mesh.damping_ratio"), Some(0.1));
+    assert_eq!(f.get_f64("meshes.mesh.model"), None);
+    let mut pi = case_file("paper-pi");
+    pi.set("motors.drive.speed_rpm=20000").unwrap();
+    assert_eq!(pi.resolve().unwrap().reference.speed, rad_per_s(20000.0));
+    let mut two = case_file("two-stage");
+    two.set("shafts.input.stiffness=1e5").unwrap();
+    assert_eq!(two.resolve().unwrap().drivetrain.shafts[0].stiffness, 1e5);
+    // MODEL.md-format sweeps keep integer teeth too.
+    let mut p = CaseFile::paper();
+    p.set_number("pinion.teeth", 24.0).unwrap();
+    assert_eq!(p.table()["pinion"]["teeth"], Value::Integer(24));
+}
+
+/// A value outside its usual range resolves, with a warning naming the key, the value and the
+/// range.
+#[test]
+fn implausible_values_resolve_with_a_warning() {
+    let mut f = CaseFile::paper();
+    f.set("geometry.module=2.5").unwrap();
+    let (_, warnings) = f.resolve_with_warnings().unwrap();
+    assert_eq!(
+        warnings.iter().map(|w| w.message.as_str()).collect::<Vec<_>>(),
+        ["geometry.module = 2.5 m is outside the usual range 0.0002 … 0.05 m for gears (did you mean millimetres?)"]
+    );
+    assert_eq!(warnings[0].key, "geometry.module");
+    let mut f = CaseFile::paper();
+    f.set("geometry.pressure_angle_deg=0.35").unwrap();
+    f.set("mesh.model=constant").unwrap(); // ε > 2 at so small an angle
+    f.set("mesh.damping_ratio=0.5").unwrap();
+    let (_, w) = f.resolve_with_warnings().unwrap();
+    let text: Vec<String> = w.iter().map(|w| w.to_string()).collect();
+    assert!(
+        text[0].contains("geometry.pressure_angle_deg = 0.35 deg")
+            && text[0].contains("not radians"),
+        "{text:?}"
+    );
+    assert_eq!(
+        text[1],
+        "mesh.damping_ratio = 0.5 is outside the usual range 0 … 0.2 for gear meshes"
+    );
+    let drivetrain = case_with(
+        "paper-drivetrain",
+        &[
+            "gears.pinion.module=2.5",
+            "gears.gear.module=2.5",
+            "gears.pinion.teeth=600",
+        ],
+    );
+    let (_, w) = drivetrain.resolve_with_warnings().unwrap();
+    let keys: Vec<&str> = w.iter().map(|w| w.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        [
+            "gears.pinion.teeth",
+            "gears.pinion.module",
+            "gears.gear.module"
+        ]
+    );
+    assert!(Case::paper().pair_for("x").is_ok());
+}
+
+/// A drivetrain-format case where a MODEL.md-format one is needed: the command says so.
+#[test]
+fn pair_commands_refuse_a_drivetrain_case() {
+    let c = case_file("two-stage").resolve().unwrap();
+    let e = c.pair_for("geardyn paper").unwrap_err().to_string();
+    assert!(
+        e.contains("geardyn paper needs a MODEL.md-format case"),
+        "{e}"
+    );
+}
+
+/// The paper drivetrain with `edit` applied to its text (a replacement, or text appended).
+fn drivetrain_text(edits: &[(&str, &str)]) -> String {
+    let mut text = include_str!("../../cases/paper-drivetrain.toml").to_string();
+    for (from, to) in edits {
+        if from.is_empty() {
+            text.push_str(to);
+        } else {
+            assert!(text.contains(from), "{from:?}");
+            text = text.replacen(from, to, 1);
+        }
+    }
+    text
+}
+
+/// Bad drivetrain inputs: each error names the key (and the value or the rule).
+#[test]
+fn bad_drivetrain_inputs_name_the_key() {
+    let idler = "\n[gears.idler]\nteeth = 31\nmass = 0.3\nmodule = 2.5e-3\npressure_angle_deg = 20\nbearing_stiffness = 1e8\nbearing_damping = 1e3\n";
+    let loop3 = "\n[meshes.m2]\ndriver = \"gear\"\ndriven = \"idler\"\n[meshes.m3]\ndriver = \"idler\"\ndriven = \"pinion\"\n";
+    let induction = "model = \"induction\"\nsynchronous_speed_rpm = 3000.0\nbreakdown_torque = 200.0\nbreakdown_slip = 0.2\n";
+    #[rustfmt::skip]
+    let cases: Vec<(String, &str, &str)> = vec![
+        // References to a missing element or one of the wrong kind.
+        (drivetrain_text(&[("on = \"pinion\"", "on = \"nope\"")]), "motors.motor.on", "names no element; it must name a body (a gear or a rotor) of this case: gears pinion, gear; no rotors"),
+        (drivetrain_text(&[("driver = \"pinion\"", "driver = \"motor\"")]), "meshes.mesh.driver", "it names [motors.motor]; it must name a gear"),
+        (drivetrain_text(&[("on = \"gear\"", "on = \"mesh\"")]), "loads.load.on", "[meshes.mesh]"),
+        (drivetrain_text(&[("", "\n[shafts.s]\nbetween = [\"pinion\"]\nstiffness = 1e3\n")]), "shafts.s.between", "exactly two"),
+        (drivetrain_text(&[("", "\n[shafts.s]\nbetween = [\"pinion\", \"pinion\"]\nstiffness = 1e3\n")]), "shafts.s.between", "same body twice"),
+        (drivetrain_text(&[("[simulation]\ntransient", "[simulation]\ngrid_mesh = \"load\"\ntransient")]), "simulation.grid_mesh", "it must name a mesh"),
+        // Names.
+        (drivetrain_text(&[("", "\n[rotors.pinion]\ninertia = 1e-3\n")]), "rotors.pinion", "must be unique across all elements"),
+        (drivetrain_text(&[("[loads.load]", "[loads.\"a b\"]")]), "loads.\"a b\"", "A–Z, a–z, 0–9, _ and -"),
+        // Formats.
+        (drivetrain_text(&[("", "\n[bearings]\nstiffness = 1e8\n")]), "[bearings]", "drivetrain-format sections ([system], [gears.pinion]"),
+        (drivetrain_text(&[("", "\n[mesh]\nbacklash = 1e-5\n")]), "MODEL.md-format sections ([mesh])", "write it in one format"),
+        (CaseFile::paper().table().to_string() + "[simulation.x]\n", "simulation.x", "unknown key"),
+        (PAPER_TOML.replace("[simulation]", "[simulation]\ngrid_mesh = \"mesh\""), "simulation.grid_mesh", "drivetrain-format key"),
+        // Senses and topology.
+        (drivetrain_text(&[("", idler), ("", loop3)]), "meshes.m2", "closes a loop that contradicts the senses"),
+        (drivetrain_text(&[("", idler)]), "gears.idler", "is not connected to gears.pinion"),
+        (drivetrain_text(&[("", "\n[shafts.s]\nbetween = [\"pinion\", \"gear\"]\nstiffness = 1e3\n")]), "gears.gear", "closes a loop"),
+        (drivetrain_text(&[("driven = \"gear\"", "driven = \"pinion\"")]), "meshes.mesh.driven", "two different gears"),
+        // One involute pair per mesh.
+        (drivetrain_text(&[("module = 2.5e-3                     # the same", "module = 3e-3 #")]), "gears.gear.module", "differs from gears.pinion.module = 0.0025"),
+        (drivetrain_text(&[("pressure_angle_deg = 20.0\naddendum_coefficient = 1.0\neccentricity = 0.0                  # ρ2", "pressure_angle_deg = 25.0\naddendum_coefficient = 1.0\neccentricity = 0.0 #")]), "gears.gear.pressure_angle_deg", "gears.pinion.pressure_angle_deg"),
+        // Mesh phase and motors.
+        (drivetrain_text(&[("model = \"constant_torque\"\ntorque = 50.0                       # T1 [N·m], Table 1\ninitial_speed_rpm = 3000.0", induction), ("model = \"balanced\"", "model = \"constant\"\ntorque = 102.0")]), "meshes.mesh.phase", "use phase = \"angle\""),
+        (drivetrain_text(&[("torque = 50.0", "torque = 50.0\nramp_to_rpm = 4000.0\nramp_time = 0.1")]), "motors.motor.ramp_to_rpm", "applies only with motors.motor.model = \"constant_speed\" or \"pi\"; this case has motors.motor.model = \"constant_torque\""),
+        (drivetrain_text(&[("initial_speed_rpm = 3000.0", "")]), "motors.motor.initial_speed_rpm", "no speed of its own"),
+        (drivetrain_text(&[("model = \"constant_torque\"", "model = \"pi\"\nspeed_rpm = 3000.0\nkp = 0.1\nki = 1.0\ntorque_limit = 100.0"), ("torque = 50.0                       # T1 [N·m], Table 1\ninitial_speed_rpm = 3000.0", "")]), "loads.load.model", "needs constant_torque motors"),
+        (drivetrain_text(&[("model = \"constant_torque\"", "model = \"pi\"\nspeed_rpm = 3000.0\nki = 1.0\ntorque_limit = 100.0"), ("torque = 50.0                       # T1 [N·m], Table 1\ninitial_speed_rpm = 3000.0", "")]), "motors.motor.kp", "is missing"),
+        (drivetrain_text(&[("model = \"constant_torque\"", "model = \"diesel\"")]), "motors.motor.model", "\"constant_torque\" | \"constant_speed\" | \"induction\" | \"dc\" | \"pi\""),
+        (drivetrain_text(&[("model = \"constant_torque\"\ntorque = 50.0                       # T1 [N·m], Table 1\ninitial_speed_rpm = 3000.0", "model = \"induction\"\nsynchronous_speed_rpm = 3000.0\nbreakdown_torque = 20.0\nbreakdown_slip = 0.2\n"), ("model = \"balanced\"", "model = \"constant\"\ntorque = 102.0"), ("phase = \"time\"", "phase = \"angle\"")]), "motors.motor.breakdown_torque", "has no operating point"),
+        // Gears.
+        (drivetrain_text(&[("teeth = 23", "lateral = false\nteeth = 23")]), "gears.pinion.bearing_stiffness", "applies only with gears.pinion.lateral = true"),
+        (drivetrain_text(&[("bearing_stiffness = 6.56e7          # k [N/m] on x and y, Table 1\n", "")]), "gears.pinion.bearing_stiffness", "is missing"),
+        (drivetrain_text(&[("teeth = 23", "teeths = 23")]), "gears.pinion.teeths", "allowed keys in [gears.NAME]: teeth, mass"),
+        (drivetrain_text(&[("teeth = 23", "teeth = 23\nface_width = 0.02")]), "gears.pinion.face_width", "no mesh of gears.pinion uses the energy model"),
+        (drivetrain_text(&[("damping_ratio = 0.10", "damping_ratio = 1.5")]), "meshes.mesh.damping_ratio", "= 1.5 is not allowed: the mesh damping ratio ξ_m [-] must satisfy 0 ≤ value < 1"),
+        (drivetrain_text(&[("model = \"rectangular\"", "model = \"constant\"\nfourier_mean = 2e8")]), "meshes.mesh.fourier_mean", "applies only with meshes.mesh.model = \"fourier\" without meshes.mesh.fourier_fit_harmonics"),
+        (drivetrain_text(&[("model = \"balanced\"", "model = \"table\"\ntable_file = \"no-such.csv\"")]), "loads.load.table_file", "cannot read"),
+        (drivetrain_text(&[("", "\n[shafts.s]\nbetween = [\"pinion\", \"pinion\"]\n")]), "shafts.s.between", "same body"),
+        (drivetrain_text(&[("", "\n[rotors.r]\ninertia = 1e-3\n[shafts.s]\nbetween = [\"pinion\", \"r\"]\n")]), "shafts.s.stiffness", "or give diameter, length and shear_modulus"),
+        (drivetrain_text(&[("", "\n[rotors.r]\ninertia = 1e-3\n[shafts.s]\nbetween = [\"pinion\", \"r\"]\nstiffness = 1e3\ndiameter = 0.01\n")]), "shafts.s.diameter", "give either shafts.s.stiffness or diameter"),
+    ];
+    for (text, key, needle) in &cases {
+        let message = match CaseFile::parse(text, "bad.toml") {
+            Err(e) => e.to_string(),
+            Ok(f) => f.resolve().map(|_| ()).unwrap_err().to_string(),
+        };
+        assert!(
+            message.contains(key) && message.contains(needle),
+            "expected {key} and {needle:?} in: {message}"
+        );
+    }
+    // --set of a missing element, of an unknown key, of the other format.
+    let mut f = case_file("paper-drivetrain");
+    let e = f.set("gears.nope.mass=1").unwrap_err();
+    assert_eq!(e.key(), Some("gears.nope.mass"));
+    assert_eq!(
+        e.to_string(),
+        "gears.nope.mass addresses [gears.nope], which this case does not have; its gears are: pinion, gear"
+    );
+    let e = f.set("gears.pinion.massa=1").unwrap_err().to_string();
+    assert!(
+        e.contains("gears.pinion.massa") && e.contains("[gears.NAME]"),
+        "{e}"
+    );
+    let e = f.set("pinion.mass=1").unwrap_err().to_string();
+    assert!(e.contains("pinion.mass is a MODEL.md-format key"), "{e}");
+    let e = f.set("meshes.mesh=1").unwrap_err().to_string();
+    assert!(e.contains("meshes.NAME.mesh"), "{e}");
+}
+
+/// The README's key table is the one the key table generates.
+#[test]
+fn readme_key_table_is_generated_from_the_key_table() {
+    let readme = include_str!("../../README.md");
+    let begin = "<!-- keys:begin -->";
+    let end = "<!-- keys:end -->";
+    let (_, rest) = readme
+        .split_once(begin)
+        .expect("README has <!-- keys:begin -->");
+    let (table, _) = rest.split_once(end).expect("README has <!-- keys:end -->");
+    assert_eq!(
+        table.trim(),
+        key_table_markdown().trim(),
+        "README.md is stale: replace the text between the markers with case::key_table_markdown()"
+    );
+}
+
+/// Rewrites the README's key table from the key table (`cargo test --lib
+/// write_readme_key_table -- --ignored`).
+#[test]
+#[ignore]
+fn write_readme_key_table() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let readme = std::fs::read_to_string(path).unwrap();
+    let (head, rest) = readme.split_once("<!-- keys:begin -->").unwrap();
+    let (_, tail) = rest.split_once("<!-- keys:end -->").unwrap();
+    let text = format!(
+        "{head}<!-- keys:begin -->\n\n{}\n\n<!-- keys:end -->{tail}",
+        key_table_markdown().trim()
+    );
+    std::fs::write(path, text).unwrap();
+}
+
+/// The key table is consistent: keys unique per section, defaults allowed and usual, choices'
+/// defaults among the choices, usual ranges inside the allowed ones.
+#[test]
+fn key_table_is_consistent() {
+    use schema::{Default as D, Kind};
+    for (i, k) in schema::KEYS.iter().enumerate() {
+        let name = k.pattern();
+        assert!(schema::section(k.section).is_some(), "{name}: section");
+        assert!(
+            schema::KEYS[..i]
+                .iter()
+                .all(|o| (o.section, o.name) != (k.section, k.name)),
+            "{name} twice"
+        );
+        assert!(!k.what.is_empty() && !k.unit.is_empty(), "{name}");
+        if let Some(u) = k.usual {
+            assert!(u.lo < u.hi, "{name}: usual range");
+            if let Kind::Real(r) = k.kind {
+                assert!(
+                    r.contains(u.hi) || u.hi == f64::INFINITY,
+                    "{name}: usual above allowed"
+                );
+            }
+        }
+        match (k.kind, k.default) {
+            (Kind::Real(r), D::Real(v)) => {
+                assert!(r.contains(v), "{name}: default {v} not allowed");
+                if let Some(u) = k.usual {
+                    assert!((u.lo..=u.hi).contains(&v), "{name}: default {v} not usual");
+                }
+            }
+            (Kind::Integer(lo, hi), D::Integer(v)) => assert!((lo..=hi).contains(&v), "{name}"),
+            (Kind::Choice(c), D::Text(t)) => assert!(c.contains(&t), "{name}"),
+            (Kind::Choice(_), D::Required) | (Kind::Bool, D::Bool(_)) => {}
+            (Kind::Reals, D::Empty | D::Derived(_)) => {}
+            (_, D::Required | D::Derived(_) | D::Absent(_)) => {}
+            (kind, default) => panic!("{name}: {kind:?} with default {default:?}"),
+        }
+    }
+    // The pair file's and MODEL.md's shared meaning: the same damping rule in both formats.
+    let a = schema::key_def("mesh", "damping_ratio").unwrap();
+    let b = schema::key_def("meshes.m", "damping_ratio").unwrap();
+    assert_eq!((a.what, a.kind, a.usual), (b.what, b.kind, b.usual));
 }
