@@ -1105,6 +1105,81 @@ fn induction_motor_reference_is_the_operating_point_of_a_static_start() {
     );
 }
 
+/// A drivetrain mesh with the energy model reads the two gears' blanks: the paper pair gives
+/// the stiffness of cases/paper-energy.toml; tooth-geometry errors name the drivetrain's keys.
+#[test]
+fn drivetrain_energy_mesh_reads_the_gear_blanks() {
+    let sets = [
+        "meshes.mesh.model=energy",
+        "gears.pinion.face_width=0.020",
+        "gears.pinion.bore_diameter=0.020",
+        "gears.gear.face_width=0.020",
+        "gears.gear.bore_diameter=0.040",
+    ];
+    let dt = case_with("paper-drivetrain", &sets).resolve().unwrap();
+    let energy = energy_file().resolve().unwrap();
+    assert_eq!(dt.drivetrain.meshes[0].stiffness, pair(&energy).stiffness);
+    assert_eq!(dt.drivetrain.meshes[0].geometry, pair(&energy).geometry);
+    assert_eq!(dt.energy, energy.energy);
+    let bad = |extra: &str| {
+        let mut all = sets.to_vec();
+        all.push(extra);
+        case_with("paper-drivetrain", &all)
+            .resolve()
+            .map(|_| ())
+            .unwrap_err()
+    };
+    let e = bad("gears.pinion.profile_shift=-0.5");
+    assert_eq!(e.key(), Some("gears.pinion.profile_shift"));
+    assert!(
+        e.to_string()
+            .starts_with("in meshes.mesh (\"pinion\" is its driver gears.pinion"),
+        "{e}"
+    );
+    let e = bad("gears.gear.dedendum_coefficient=1.3").to_string();
+    assert!(
+        e.contains("gears.gear.dedendum_coefficient")
+            && e.contains("gears.pinion.dedendum_coefficient = 1.25"),
+        "{e}"
+    );
+    let e = bad("gears.gear.bore_diameter=0.12");
+    assert_eq!(e.key(), Some("gears.gear.bore_diameter"));
+}
+
+/// A table load: CSV `speed_rpm,torque` relative to the case file, speeds in rad/s.
+#[test]
+fn load_table_is_read_relative_to_the_case_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = drivetrain_text(&[
+        (
+            "model = \"balanced\"",
+            "model = \"table\"\ntable_file = \"torque.csv\"",
+        ),
+        ("phase = \"time\"", "phase = \"angle\""),
+    ]);
+    let path = dir.path().join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    let write = |csv: &str| std::fs::write(dir.path().join("torque.csv"), csv).unwrap();
+    write("# brake\nspeed_rpm, torque\n0, 90\n1500, 100 # rated\n3000,120\n");
+    let case = CaseFile::read(&path).unwrap().resolve().unwrap();
+    let LoadLaw::Table { speeds, torques } = &case.drivetrain.loads[0].law else {
+        panic!("a table load")
+    };
+    assert_eq!(speeds, &[0.0, rad_per_s(1500.0), rad_per_s(3000.0)]);
+    assert_eq!(torques, &[90.0, 100.0, 120.0]);
+    for (csv, needle) in [
+        ("speed_rpm,torque\n0,90\n0,100\n", "line 3"),
+        ("rpm,torque\n0,90\n", "header"),
+        ("speed_rpm,torque\n", "no rows"),
+        ("speed_rpm,torque\n0,x\n", "two numbers"),
+    ] {
+        write(csv);
+        let e = CaseFile::read(&path).unwrap().resolve().unwrap_err();
+        assert_eq!(e.key(), Some("loads.load.table_file"), "{e}");
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+}
+
 /// `--set` and sweeps address element keys as `table.NAME.key`; integer keys stay integers.
 #[test]
 fn set_and_sweeps_address_element_keys() {
