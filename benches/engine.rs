@@ -30,7 +30,7 @@ impl<M> Observer<12, M> for NoSamples {
 
 fn benches(c: &mut Criterion) {
     let case = common::paper_case(&[]);
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let start: [f64; 12] = sim
         .default_start()
         .expect("static state")
@@ -65,7 +65,7 @@ fn benches(c: &mut Criterion) {
     });
 
     // 1000 steps well inside the first (double-tooth) segment: 0.5·(ε−1)·T_m long.
-    let tm = case.pair.mesh_period();
+    let tm = case.pair.as_ref().unwrap().mesh_period();
     let span = 0.5 * 0.6676 * tm;
     for (name, method) in [
         (

@@ -14,7 +14,7 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(1);
     let case = common::paper_case(&[]);
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let mut stats = None;
     let mut sink = common::DteStats::default();
     for _ in 0..n {

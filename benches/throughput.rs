@@ -22,7 +22,7 @@ fn sweep(points: usize) -> (f64, f64) {
             let set = format!("load.input_speed_rpm={rpm}");
             let case = common::paper_case(&[&set]);
             let mut sink = common::DteStats::default();
-            Simulation::new(&case.pair, &case.simulation)
+            Simulation::new(case.pair.as_ref().unwrap(), &case.simulation)
                 .run(&mut sink)
                 .unwrap();
             sink.max - sink.min
@@ -53,7 +53,7 @@ fn main() {
         .unwrap_or(64);
 
     let case = common::paper_case(&[]);
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let (best, median, stats) = common::time_best_median(50, || {
         sim.run(&mut common::DteStats::default())
             .unwrap()

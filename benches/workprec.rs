@@ -39,7 +39,7 @@ fn arg(name: &str) -> Option<String> {
 fn timed_geardyn(sets: &[String], reference: &[f64]) -> (f64, f64, u64) {
     let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
     let case = paper_case(&sets);
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let mut trace = DteTrace::default();
     let end = sim.run(&mut trace).expect("paper case runs");
     let error = max_abs_diff(&trace.0, reference);
@@ -71,7 +71,7 @@ fn main() {
     std::fs::create_dir_all(&out).unwrap();
     let (t_ref, d_ref) = read_t_dte(&reference_path);
     let case = paper_case(&[]);
-    let sim = Simulation::new(&case.pair, &case.simulation);
+    let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let grid = sim.grid(0.0);
     assert_eq!(
         grid.count,

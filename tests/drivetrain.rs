@@ -392,7 +392,7 @@ fn pair_run(sets: &[&str]) -> Recorder {
         file.set(s).unwrap();
     }
     let case = file.resolve().unwrap();
-    let pair = case.pair.clone();
+    let pair = case.pair.clone().unwrap();
     let mut rec = Recorder::default();
     Simulation::new(&pair, &case.simulation)
         .run(&mut rec)

@@ -329,7 +329,7 @@ fn undamped_dte_rings_at_the_natural_frequencies() {
 #[test]
 fn paper_case_file_equals_hand_built_pair() {
     let case = geardyn::case::Case::paper();
-    assert_eq!(case.pair, paper_pair());
+    assert_eq!(case.pair.as_ref().unwrap(), &paper_pair());
     assert_eq!(case.simulation, paper_settings());
 }
 
@@ -351,13 +351,15 @@ fn profile_shift_turns_the_line_of_action_to_the_operating_pressure_angle() {
         a -= (inv(a) - target) / a.tan().powi(2);
     }
     assert!(
-        (case.pair.line_of_action_angle() - a).abs() < 1e-12,
+        (case.pair.as_ref().unwrap().line_of_action_angle() - a).abs() < 1e-12,
         "{} vs {a}",
-        case.pair.line_of_action_angle()
+        case.pair.as_ref().unwrap().line_of_action_angle()
     );
-    assert!(case.pair.line_of_action_angle() > alpha + 0.01);
-    let a_op = case.pair.geometry.centre_distance;
+    assert!(case.pair.as_ref().unwrap().line_of_action_angle() > alpha + 0.01);
+    let a_op = case.pair.as_ref().unwrap().geometry.centre_distance;
     assert!((a_op - 87.5e-3 * alpha.cos() / a.cos()).abs() < 1e-12);
     // The base radii stay r·cos α.
-    assert!((case.pair.pinion.base_radius - 28.75e-3 * alpha.cos()).abs() < 1e-15);
+    assert!(
+        (case.pair.as_ref().unwrap().pinion.base_radius - 28.75e-3 * alpha.cos()).abs() < 1e-15
+    );
 }

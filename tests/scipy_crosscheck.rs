@@ -33,7 +33,7 @@ fn geardyn_dte(sets: &[&str]) -> Recorder {
     }
     let case = file.resolve().unwrap();
     let mut rec = Recorder::default();
-    Simulation::new(&case.pair, &case.simulation)
+    Simulation::new(case.pair.as_ref().unwrap(), &case.simulation)
         .run(&mut rec)
         .unwrap();
     rec

@@ -162,7 +162,7 @@ mod tests {
     /// speed k·f_m equals the natural frequency.
     #[test]
     fn crossings_of_the_paper_pair_lie_on_the_order_lines() {
-        let a = Assembly::of_pair(&Case::paper().pair);
+        let a = Assembly::of_pair(Case::paper().pair.as_ref().unwrap());
         let c = Campbell::of(&a, 500.0, 30_000.0, 3);
         assert_eq!(c.lines.len(), 3);
         assert!(!c.crossings.is_empty());

@@ -7,10 +7,10 @@
 //! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
+use crate::case::CaseFormat;
 use crate::output::stream::{row_slots, write_stream, Format, StreamRecorder, QUEUE};
 use crate::output::timeseries::{self, Columns};
 use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
-use crate::case::CaseFormat;
 use crate::simulation::{Recorder, RunEnd, Simulation};
 use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};

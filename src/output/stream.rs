@@ -133,7 +133,7 @@ impl<'a> StreamRecorder<'a> {
 impl SampleSink for StreamRecorder<'_> {
     #[inline]
     fn sample(&mut self, index: usize, s: &SampleRef<'_>) {
-        self.record.sample(index, s);
+        SampleSink::sample(&mut self.record, index, s);
         let w = self.width;
         let Some(row) = self.current.get_mut(self.filled * w..(self.filled + 1) * w) else {
             return; // more samples than the grid has: cannot happen
@@ -230,7 +230,7 @@ mod tests {
     fn the_streamed_file_equals_the_recorded_one_and_so_does_the_record() {
         let mut case = Case::paper();
         case.simulation.duration = 0.004;
-        let sim = Simulation::new(&case.pair, &case.simulation);
+        let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
         let mut rec = Recorder::default();
         sim.run(&mut rec).unwrap();
         let columns = Columns::pair();

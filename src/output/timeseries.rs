@@ -30,7 +30,6 @@ use crate::dynamics::STATE_NAMES;
 use crate::simulation::{Recorder, SampleRef};
 use std::io::{self, Write};
 
-
 /// One column of `timeseries.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Quantity {
@@ -255,7 +254,6 @@ pub fn write_npy_header(w: &mut dyn Write, rows: usize, columns: usize) -> io::R
     w.write_all(&header)
 }
 
-
 impl Columns {
     /// Writes the values of sample `s` into `cells`, one per column (the contact code as an
     /// integer).
@@ -324,7 +322,10 @@ mod tests {
         let hlen = u16::from_le_bytes([npy[8], npy[9]]) as usize;
         assert_eq!((10 + hlen) % 64, 0);
         let header = std::str::from_utf8(&npy[10..10 + hlen]).unwrap();
-        assert!(header.contains("'shape': (3, 2)") && header.ends_with('\n'), "{header}");
+        assert!(
+            header.contains("'shape': (3, 2)") && header.ends_with('\n'),
+            "{header}"
+        );
     }
 
     #[test]

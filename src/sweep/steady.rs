@@ -281,9 +281,9 @@ pub struct PeriodOutcome {
 }
 
 /// Peak-to-peak of δ [m] and δ̇ [m/s] over `samples`, the scale of the relative tolerance.
-pub fn window_p2p(samples: &[crate::simulation::Sample]) -> [f64; 2] {
+pub fn window_p2p(rec: &crate::simulation::Recorder) -> [f64; 2] {
     let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
-    for s in samples {
+    for s in rec.samples() {
         for (j, x) in [s.mesh.dte, s.mesh.dte_rate].into_iter().enumerate() {
             r[j] = [r[j][0].min(x), r[j][1].max(x)];
         }

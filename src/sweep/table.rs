@@ -234,10 +234,11 @@ fn direction_color(d: &str) -> usize {
 /// `load.input_speed_rpm` → "input speed ω1 [rpm]", `pinion.eccentricity` → "pinion mass
 /// eccentricity ρ [m]"); the key itself if the schema does not know it.
 pub(crate) fn label_of(key: &str) -> String {
-    let Some((section, name)) = key.split_once('.') else {
+    let Some((path, name)) = key.rsplit_once('.') else {
         return key.to_string();
     };
-    let Some(spec) = crate::case::schema::key(section, name) else {
+    let section = path.split('.').next_back().unwrap_or(path);
+    let Some(spec) = crate::case::schema::key_def(path, name) else {
         return key.to_string();
     };
     let what = spec.what.strip_prefix("the ").unwrap_or(spec.what);

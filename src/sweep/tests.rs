@@ -126,7 +126,7 @@ fn linear_matrices(pair: &crate::dynamics::GearPair) -> (Matrix6<f64>, Matrix6<f
 /// centripetal force m1ρ1ω²(cos φ, sin φ) and gravity torque −m1gρ1 cos φ, φ = ωt.
 fn linear_dte_amplitude(base: &CaseFile, omega: f64, rho: f64) -> f64 {
     let c = base.resolve().unwrap();
-    let pair = &c.pair;
+    let pair = c.pair.as_ref().unwrap();
     let (m, k, g) = linear_matrices(pair);
     let cm = pair.mesh.damping(pair.stiffness.mean());
     let mut cmat: Matrix6<f64> = g * g.transpose() * cm;
@@ -238,7 +238,11 @@ fn the_period_search_covers_every_revolution_and_the_hunting_tooth_period() {
     use super::steady::{period_label, PeriodContext};
     let ctx = |sets: &[&str]| {
         let c = case(sets).resolve().unwrap();
-        PeriodContext::new(&c.pair, c.simulation.rtol, c.simulation.atol)
+        PeriodContext::new(
+            c.pair.as_ref().unwrap(),
+            c.simulation.rtol,
+            c.simulation.atol,
+        )
     };
     assert_eq!(ctx(&[]).longest_period(), 1);
     assert_eq!(ctx(&[]).default_max_period(Section::Mesh), 16);
@@ -419,7 +423,7 @@ fn a_failing_point_is_recorded_and_the_sweep_goes_on() {
 /// The streamed regime of [`SteadySink`] equals the classifier's on the recorded run.
 fn regime_end_to_end(sets: &[&str]) -> ImpactRegime {
     let c = case(sets).resolve().unwrap();
-    let sim = Simulation::new(&c.pair, &c.simulation);
+    let sim = Simulation::new(c.pair.as_ref().unwrap(), &c.simulation);
     let mut rec = Recorder::default();
     sim.run(&mut rec).unwrap();
     let mut sink = SteadySink::new(&sim, 0.0, PeriodTest::default());
@@ -440,12 +444,16 @@ fn regime_end_to_end(sets: &[&str]) -> ImpactRegime {
             })
             .count()
     };
-    let reference = contact_statistics(&codes, grid.interval, c.pair.mesh_period())
-        .unwrap()
-        .with_located_impacts(
-            located(crate::mesh::Contact::Drive),
-            located(crate::mesh::Contact::Back),
-        );
+    let reference = contact_statistics(
+        &codes,
+        grid.interval,
+        c.pair.as_ref().unwrap().mesh_period(),
+    )
+    .unwrap()
+    .with_located_impacts(
+        located(crate::mesh::Contact::Drive),
+        located(crate::mesh::Contact::Back),
+    );
     assert_eq!(s.contact.regime, reference.regime);
     assert_eq!(s.contact.impacts, reference.impacts);
     assert_eq!(s.contact.separated_fraction, reference.separated_fraction);
@@ -496,12 +504,17 @@ fn an_unloaded_pair_started_at_rest_never_touches_a_flank_no_contact() {
     ];
     assert_eq!(regime_end_to_end(&sets), ImpactRegime::NoContact);
     let c = case(&sets).resolve().unwrap();
-    let sim = Simulation::new(&c.pair, &c.simulation);
+    let sim = Simulation::new(c.pair.as_ref().unwrap(), &c.simulation);
     let mut rec = Recorder::default();
     sim.run(&mut rec).unwrap();
     let codes: Vec<i8> = rec.samples().map(|s| s.contact.code()).collect();
     assert!(codes.iter().all(|&c| c == 0));
-    let s = contact_statistics(&codes, sim.grid(0.0).interval, c.pair.mesh_period()).unwrap();
+    let s = contact_statistics(
+        &codes,
+        sim.grid(0.0).interval,
+        c.pair.as_ref().unwrap().mesh_period(),
+    )
+    .unwrap();
     let j = serde_json::to_value(s).unwrap();
     assert_eq!(j["regime"], "no_contact");
     assert_eq!(j["separated_fraction"], 1.0);
