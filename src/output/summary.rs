@@ -66,15 +66,20 @@ pub struct RunSummary {
     pub mesh_force: SignalStats,
     /// Dynamic factor max(F_m)/(T1/R1) [-].
     pub dynamic_factor: f64,
-    /// Bearing forces [N].
-    pub bearing_force: BearingForceStats,
+    /// Bearing forces [N] (MODEL.md-format pair).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bearing_force: Option<BearingForceStats>,
     /// Located crossings of |δ| = b0 over the whole run, transient included (the kept
     /// window's impact statistics are in `steady_state.contact`).
     pub located_crossings: usize,
     /// Kept window.
     pub window: Window,
-    /// Derived quantities.
-    pub derived: DerivedQuantities,
+    /// Derived quantities (MODEL.md-format pair).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub derived: Option<DerivedQuantities>,
+    /// Per-mesh and per-body statistics (`meshes.<mesh>`, `bodies.<body>`; drivetrain format).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub elements: Option<ElementStats>,
     /// Solver statistics.
     pub solver: Solver,
     /// The resolved case (every key, defaults filled in).
@@ -111,11 +116,24 @@ impl RunSummary {
         };
         let grid = sim.grid(0.0);
         let mesh_force = SignalStats::of(&column(&|s| s.mesh.force))?;
-        let pair = case
-            .pair
-            .as_ref()
-            .expect("geardyn run summarises a MODEL.md-format case");
-        let static_force = pair.static_mesh_force();
+        let pair = case.pair.as_ref();
+        let static_force = match pair {
+            Some(p) => p.static_mesh_force(),
+            None => sim.static_mesh_force(),
+        };
+        let bearing_force = match pair {
+            Some(_) => Some(BearingForceStats {
+                fx1: SignalStats::of(&bearing(0))?,
+                fy1: SignalStats::of(&bearing(1))?,
+                fx2: SignalStats::of(&bearing(2))?,
+                fy2: SignalStats::of(&bearing(3))?,
+            }),
+            None => None,
+        };
+        let elements = match pair {
+            Some(_) => None,
+            None => Some(ElementStats::of(sim, rec)?),
+        };
         let st = &end.statistics;
         Ok(Self {
             geardyn_version: env!("CARGO_PKG_VERSION"),
@@ -128,12 +146,7 @@ impl RunSummary {
                 f64::NAN
             },
             mesh_force,
-            bearing_force: BearingForceStats {
-                fx1: SignalStats::of(&bearing(0))?,
-                fy1: SignalStats::of(&bearing(1))?,
-                fx2: SignalStats::of(&bearing(2))?,
-                fy2: SignalStats::of(&bearing(3))?,
-            },
+            bearing_force,
             located_crossings: rec.events.len(),
             window: Window {
                 start: grid.first,
@@ -141,7 +154,8 @@ impl RunSummary {
                 interval: grid.interval,
                 samples: rec.len(),
             },
-            derived: DerivedQuantities::of(pair),
+            derived: pair.map(DerivedQuantities::of),
+            elements,
             solver: Solver {
                 method: match case.simulation.method {
                     crate::dynamics::Method::Dopri5 => "dopri5".into(),
