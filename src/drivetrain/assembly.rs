@@ -35,6 +35,10 @@ pub struct MeshMode {
     pub contact: Contact,
     /// Smooth piece of the stiffness curve the mesh is in.
     pub segment: Segment,
+    /// Mesh damping c_m at the segment's constant stiffness [N·s/m] (NaN for a model whose
+    /// stiffness varies inside a segment), set with the segment by the assembly (every mode
+    /// transition goes through [`MeshElement::mode`]) so the right-hand side only reads it.
+    pub(super) damping: f64,
 }
 
 /// The discrete state of the whole drivetrain: one [`MeshMode`] per mesh.
@@ -57,6 +61,15 @@ impl Modes {
         &mut self.meshes[..self.len as usize]
     }
 
+    /// Mode of mesh `k` without a bounds check, for the right-hand side and the guards.
+    #[inline(always)]
+    pub(super) fn mode(&self, k: usize) -> &MeshMode {
+        debug_assert!(k < MAX_MESHES);
+        // SAFETY: `k` is the index of one of the assembly's meshes, and `Assembly::new` rejects
+        // more than MAX_MESHES meshes: k < MAX_MESHES = self.meshes.len().
+        unsafe { self.meshes.get_unchecked(k) }
+    }
+
     pub(super) fn from_slice(modes: &[MeshMode]) -> Modes {
         let filler = MeshMode {
             contact: Contact::Separated,
@@ -66,6 +79,7 @@ impl Modes {
                 end: f64::INFINITY,
                 constant_stiffness: f64::NAN,
             },
+            damping: f64::NAN,
         };
         let mut out = Modes {
             len: modes.len() as u8,
@@ -135,16 +149,70 @@ pub(super) struct Body {
     pub radius: f64,
 }
 
+/// A gear with bearings as the right-hand side reads it: its coordinates x, y, θ are numbered
+/// consecutively from `x` by [`Assembly::new`], their rates n_dof further on. Every constant of
+/// its mass block is precomputed, in the association order the equations use.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct LateralBlock {
+    /// Index of x (y at x + 1, θ at x + 2).
+    pub x: usize,
+    pub kx: f64,
+    pub ky: f64,
+    pub cx: f64,
+    pub cy: f64,
+    pub inv_mass: f64,
+    pub inv_inertia: f64,
+    /// m·g [N].
+    pub weight: f64,
+    /// m·g·ρ [N·m].
+    pub weight_rho: f64,
+    /// m·ρ [kg·m].
+    pub mass_rho: f64,
+    pub rho: f64,
+    pub beta: f64,
+    /// Sense of rotation s = ±1.
+    pub sense: f64,
+    pub ratio: f64,
+    pub speed: f64,
+    /// ρ ≠ 0: the eccentric terms are evaluated (for ρ = 0 they are exactly zero).
+    pub eccentric: bool,
+    pub prescribed: bool,
+}
+
+/// A body that only turns (a rotor, or a gear without bearings, which turns about its fixed
+/// centre): `(I + mρ²)·ψ̈ = Q − s·m·g·ρ·cos φ`.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct SpinBlock {
+    /// Index of θ.
+    pub psi: usize,
+    /// 1/(I + m·ρ²) (= 1/I for ρ = 0, exactly).
+    pub inv_inertia: f64,
+    /// s·m·g·ρ [N·m].
+    pub weight_torque: f64,
+    pub beta: f64,
+    pub ratio: f64,
+    pub speed: f64,
+    pub eccentric: bool,
+    pub prescribed: bool,
+}
+
 /// A mesh with its coordinates and precomputed constants.
 #[derive(Debug, Clone)]
 pub(super) struct MeshElement {
     /// δ = Σ_j coef_j·y[index_j] over (x_a, y_a, θ_a, x_b, y_b, θ_b): coefficients
     /// (n_x, n_y, R_a, −n_x, −n_y, −R_b); a gear without bearings has zero lateral
-    /// coefficients (and its angle's index in their place).
+    /// coefficients (and its angle's index in their place). δ̇ is the same sum over the rates,
+    /// at `index_j + n_dof`.
     pub index: [usize; 6],
-    /// The same for δ̇ (indices of the rates).
-    pub rate_index: [usize; 6],
     pub coef: [f64; 6],
+    /// The stiffness is the segment's constant (constant and rectangular models): the mesh
+    /// position is not needed for the force.
+    pub piecewise_constant: bool,
+    /// The stiffness wave follows the driver's actual angle ([`MeshPhase::Angle`]).
+    pub angle_phased: bool,
+    /// Nominal speed and speed ratio of the driver (for its nominal angle).
+    pub driver_speed: f64,
+    pub driver_ratio: f64,
     /// Line of action n (in the fixed frame).
     pub nx: f64,
     pub ny: f64,
@@ -152,8 +220,6 @@ pub(super) struct MeshElement {
     pub rb: f64,
     pub psi_a: usize,
     pub psi_b: usize,
-    /// Index of the driver body.
-    pub driver: usize,
     pub law: MeshForceLaw,
     pub stiffness: StiffnessModel,
     pub phase: MeshPhase,
@@ -208,9 +274,24 @@ pub struct Assembly {
     pub reference: Reference,
     /// True when the reference is ramped (else r_i(t) = Ω_i·t).
     pub(super) ramped: bool,
-    /// True when a motor has a PI integral state.
-    pub(super) has_pi: bool,
     pub(super) bodies: Vec<Body>,
+    /// The bodies as the right-hand side solves them: gears with bearings, concentric and
+    /// free (the common case, solved without any flag checked)…
+    pub(super) plain: Vec<LateralBlock>,
+    /// …the other gears with bearings (eccentric or prescribed)…
+    pub(super) lateral: Vec<LateralBlock>,
+    /// …and bodies that only turn.
+    pub(super) spinning: Vec<SpinBlock>,
+    /// True when the right-hand side has more than meshes and plain gears: varying motors or
+    /// loads, shafts, other bodies (one flag for the hot path to check).
+    pub(super) extras: bool,
+    /// Generalised forces that do not change: the constant motor and load torques, by
+    /// coordinate (the starting value of Q in the right-hand side).
+    pub(super) constant_forces: [f64; MAX_STATES],
+    /// Motors whose torque depends on time or state (indices into `motors`).
+    pub(super) varying_motors: Vec<usize>,
+    /// Loads whose torque depends on the speed (indices into `loads`).
+    pub(super) varying_loads: Vec<usize>,
     pub(super) meshes: Vec<MeshElement>,
     pub(super) shafts: Vec<ShaftElement>,
     pub(super) motors: Vec<MotorElement>,
@@ -293,13 +374,12 @@ impl Assembly {
                     m,
                     &bodies[a],
                     &bodies[b],
-                    a,
                     kin.gear_sense[m.driver],
                     time_speed,
                 )
             })
             .collect();
-        let shafts = dt
+        let shafts: Vec<ShaftElement> = dt
             .shafts
             .iter()
             .map(|s| ShaftElement {
@@ -310,7 +390,7 @@ impl Assembly {
             })
             .collect();
         let mut next_extra = 2 * n_dof;
-        let motors = dt
+        let motors: Vec<MotorElement> = dt
             .motors
             .iter()
             .map(|m| {
@@ -329,7 +409,7 @@ impl Assembly {
                 }
             })
             .collect();
-        let loads = dt
+        let loads: Vec<LoadElement> = dt
             .loads
             .iter()
             .map(|l| LoadElement {
@@ -339,15 +419,29 @@ impl Assembly {
             .collect();
         let grid = &dt.meshes[dt.grid_mesh.min(dt.meshes.len().saturating_sub(1))];
         let grid_speed = kin.gear_ratio[grid.driver] * grid_reference_speed(dt, &reference);
+        let (plain, lateral, spinning) = blocks(&bodies);
+        let (constant_forces, varying_motors, varying_loads) =
+            split_drives(&bodies, &motors, &loads);
+        let extras = !(varying_motors.is_empty()
+            && varying_loads.is_empty()
+            && shafts.is_empty()
+            && lateral.is_empty()
+            && spinning.is_empty());
         Ok(Assembly {
             drivetrain: dt.clone(),
             kinematics: kin,
             n_dof,
             n_states,
             ramped: reference.ramp.is_some(),
-            has_pi: n_pi > 0,
             reference,
             bodies,
+            plain,
+            lateral,
+            spinning,
+            extras,
+            constant_forces,
+            varying_motors,
+            varying_loads,
             meshes,
             shafts,
             motors,
@@ -416,9 +510,15 @@ impl Assembly {
     /// Mesh position u [cycles] of mesh `m` at `t`, state `y`.
     #[inline(always)]
     pub(super) fn mesh_position(&self, m: &MeshElement, t: f64, y: &[f64]) -> f64 {
-        let angle = match m.phase {
-            MeshPhase::Time => m.time_speed * t,
-            MeshPhase::Angle => self.reference_angle(&self.bodies[m.driver], t) + y[m.psi_a],
+        let angle = if m.angle_phased {
+            let nominal = if self.ramped {
+                m.driver_ratio * self.reference.angle(t)
+            } else {
+                m.driver_speed * t
+            };
+            nominal + y[m.psi_a]
+        } else {
+            m.time_speed * t
         };
         angle * m.cycles_per_radian + m.phase_offset
     }
@@ -430,16 +530,99 @@ impl Assembly {
 
     /// The discrete modes that state `y` at `t` is in.
     pub fn modes_at(&self, t: f64, y: &[f64]) -> Modes {
+        assert!(y.len() >= self.n_states, "state of the wrong length");
         let modes: Vec<MeshMode> = self
             .meshes
             .iter()
-            .map(|m| MeshMode {
-                contact: Contact::of(m.dte(y), m.law.backlash),
-                segment: m.stiffness.segment_at(self.mesh_position(m, t, y)),
+            .map(|m| {
+                m.mode(
+                    Contact::of(m.dte(y), m.law.backlash),
+                    m.stiffness.segment_at(self.mesh_position(m, t, y)),
+                )
             })
             .collect();
         Modes::from_slice(&modes)
     }
+}
+
+/// The bodies in the form the right-hand side solves them: plain gears with bearings (ρ = 0,
+/// free), the other gears with bearings, bodies that only turn.
+fn blocks(bodies: &[Body]) -> (Vec<LateralBlock>, Vec<LateralBlock>, Vec<SpinBlock>) {
+    let mut plain = Vec::new();
+    let mut lateral = Vec::new();
+    let mut spinning = Vec::new();
+    for b in bodies {
+        match b.lateral {
+            Some(l) => {
+                // The right-hand side reads y and θ at x + 1 and x + 2 (`number_bodies`).
+                assert!(l.y == l.x + 1 && b.psi == l.x + 2, "x, y, θ numbered together");
+                let block = LateralBlock {
+                    x: l.x,
+                    kx: l.kx,
+                    ky: l.ky,
+                    cx: l.cx,
+                    cy: l.cy,
+                    inv_mass: b.inv_mass,
+                    inv_inertia: b.inv_inertia,
+                    weight: b.weight,
+                    weight_rho: b.weight * b.rho,
+                    mass_rho: b.mass * b.rho,
+                    rho: b.rho,
+                    beta: b.beta,
+                    sense: b.sense as f64,
+                    ratio: b.ratio,
+                    speed: b.speed,
+                    eccentric: b.rho != 0.0,
+                    prescribed: b.prescribed,
+                };
+                if block.eccentric || block.prescribed {
+                    lateral.push(block);
+                } else {
+                    plain.push(block);
+                }
+            }
+            None => spinning.push(SpinBlock {
+                psi: b.psi,
+                inv_inertia: b.inv_inertia_about_centre,
+                weight_torque: b.sense as f64 * b.weight * b.rho,
+                beta: b.beta,
+                ratio: b.ratio,
+                speed: b.speed,
+                eccentric: b.rho != 0.0,
+                prescribed: b.prescribed,
+            }),
+        }
+    }
+    (plain, lateral, spinning)
+}
+
+/// The constant motor and load torques summed by coordinate (motors first, then loads, each in
+/// order), and the motors and loads whose torque varies. A constant-speed motor's torque is
+/// not part of the right-hand side (its body's equation is dropped).
+fn split_drives(
+    bodies: &[Body],
+    motors: &[MotorElement],
+    loads: &[LoadElement],
+) -> ([f64; MAX_STATES], Vec<usize>, Vec<usize>) {
+    let mut constant = [0.0; MAX_STATES];
+    let mut varying_motors = Vec::new();
+    let mut varying_loads = Vec::new();
+    for (k, m) in motors.iter().enumerate() {
+        match m.law {
+            MotorLaw::ConstantTorque { torque } => constant[bodies[m.body].psi] += torque,
+            MotorLaw::ConstantSpeed { .. } => {}
+            _ => varying_motors.push(k),
+        }
+    }
+    for (k, l) in loads.iter().enumerate() {
+        match l.law {
+            LoadLaw::Constant { torque } | LoadLaw::Balanced { torque } => {
+                constant[bodies[l.body].psi] -= torque
+            }
+            _ => varying_loads.push(k),
+        }
+    }
+    (constant, varying_motors, varying_loads)
 }
 
 /// The speed [rad/s] of the driving body that sets the output grid (docs/drivetrain.md §3):
@@ -540,7 +723,6 @@ fn mesh_element(
     m: &super::model::Mesh,
     a: &Body,
     b: &Body,
-    driver: usize,
     driver_sense: i8,
     time_speed: f64,
 ) -> MeshElement {
@@ -552,15 +734,11 @@ fn mesh_element(
     let nx = sa * cg + ca * s * -sg;
     let ny = sa * sg + ca * s * cg;
     let side = |body: &Body, sign: f64, r: f64| match body.lateral {
-        Some(l) => (
-            [l.x, l.y, body.psi],
-            [l.vx, l.vy, body.vpsi],
-            [sign * nx, sign * ny, sign * r],
-        ),
-        None => ([body.psi; 3], [body.vpsi; 3], [0.0, 0.0, sign * r]),
+        Some(l) => ([l.x, l.y, body.psi], [sign * nx, sign * ny, sign * r]),
+        None => ([body.psi; 3], [0.0, 0.0, sign * r]),
     };
-    let (ia, va, ca) = side(a, 1.0, m.geometry.pinion.base);
-    let (ib, vb, cb) = side(b, -1.0, m.geometry.gear.base);
+    let (ia, ca) = side(a, 1.0, m.geometry.pinion.base);
+    let (ib, cb) = side(b, -1.0, m.geometry.gear.base);
     let cat = |p: [usize; 3], q: [usize; 3]| [p[0], p[1], p[2], q[0], q[1], q[2]];
     let levels = match &m.stiffness {
         StiffnessModel::Rectangular { single, double, .. } => [*double, *single],
@@ -569,15 +747,20 @@ fn mesh_element(
     };
     MeshElement {
         index: cat(ia, ib),
-        rate_index: cat(va, vb),
         coef: [ca[0], ca[1], ca[2], cb[0], cb[1], cb[2]],
+        piecewise_constant: matches!(
+            m.stiffness,
+            StiffnessModel::Constant { .. } | StiffnessModel::Rectangular { .. }
+        ),
+        angle_phased: m.phase == MeshPhase::Angle,
+        driver_speed: a.speed,
+        driver_ratio: a.ratio,
         nx,
         ny,
         ra: m.geometry.pinion.base,
         rb: m.geometry.gear.base,
         psi_a: a.psi,
         psi_b: b.psi,
-        driver,
         law: m.law,
         stiffness: m.stiffness.clone(),
         phase: m.phase,

@@ -8,6 +8,7 @@ impl Assembly {
     /// mass centres [J]. Conserved when the drivetrain is undamped, unloaded, its motors give no
     /// torque and its stiffness is constant.
     pub fn total_energy(&self, t: f64, y: &[f64], modes: &Modes) -> f64 {
+        assert!(y.len() >= self.n_states, "state of the wrong length");
         let mut energy = 0.0;
         for b in &self.bodies {
             let psid = self.reference_speed(b, t) + y[b.vpsi];

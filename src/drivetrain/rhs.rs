@@ -11,11 +11,11 @@
 //! fixed centre, `(I + mρ²)·ψ̈ = Q − s·m·g·ρ·cos φ`; a rotor `I·ψ̈ = Q`. Nothing is allocated;
 //! the element lists are concrete types, so the loops are monomorphised and branch-light.
 
-use super::assembly::{Assembly, Body, MeshElement, MeshMode, MeshState, Modes};
+use super::assembly::{Assembly, LateralBlock, MeshElement, MeshMode, MeshState, Modes, SpinBlock};
 use super::drive::pi_torque;
 use super::model::MotorLaw;
 use crate::integrator::{HybridSystem, MAX_GUARDS};
-use crate::mesh::{Contact, MeshPhase};
+use crate::mesh::{Contact, MeshPhase, Segment};
 
 /// `y[i]` without a bounds check. Every index an element holds was numbered by
 /// [`Assembly::new`] below `n_states`, and the right-hand side is only called with state arrays of
@@ -43,6 +43,64 @@ fn set(y: &mut [f64], i: usize, v: f64) {
     unsafe { *y.get_unchecked_mut(i) = v }
 }
 
+/// `y` split into the coordinates `y[..n]` and the rest `y[n..]` (the rates first), without a
+/// bounds check: `n` is n_dof ≤ n_states ≤ y.len(). A coordinate index i < n_dof then reads
+/// its rate at `rest[i]` (i < n_dof ≤ n_states − n_dof ≤ rest.len()).
+#[inline(always)]
+fn split(y: &[f64], n: usize) -> (&[f64], &[f64]) {
+    debug_assert!(n <= y.len());
+    // SAFETY: n ≤ y.len(), see above.
+    unsafe { y.split_at_unchecked(n) }
+}
+
+/// [`split`] of a mutable state.
+#[inline(always)]
+fn split_mut(y: &mut [f64], n: usize) -> (&mut [f64], &mut [f64]) {
+    debug_assert!(n <= y.len());
+    // SAFETY: n ≤ y.len(), see [`split`].
+    unsafe { y.split_at_mut_unchecked(n) }
+}
+
+/// The nominal rotation R(t) of the drivetrain at one instant, evaluated once per call:
+/// body i turns nominally by r_i = ratio_i·R(t) (ramped reference) or Ω_i·t (constant).
+#[derive(Clone, Copy)]
+struct Nominal {
+    t: f64,
+    ramped: bool,
+    angle: f64,
+    speed: f64,
+    acceleration: f64,
+}
+
+impl Nominal {
+    /// Nominal angle r_i(t) of a body of speed ratio `ratio` and nominal speed `speed` [rad].
+    #[inline(always)]
+    fn angle(&self, ratio: f64, speed: f64) -> f64 {
+        if self.ramped {
+            ratio * self.angle
+        } else {
+            speed * self.t
+        }
+    }
+
+    /// Nominal speed ṙ_i(t) [rad/s].
+    #[inline(always)]
+    fn speed(&self, ratio: f64, speed: f64) -> f64 {
+        if self.ramped {
+            ratio * self.speed
+        } else {
+            speed
+        }
+    }
+
+    /// Nominal acceleration r̈_i(t) [rad/s²]: ratio·R̈(t), +0 for a constant reference (the
+    /// ratio is positive; subtracting +0 changes no value).
+    #[inline(always)]
+    fn acceleration(&self, ratio: f64) -> f64 {
+        ratio * self.acceleration
+    }
+}
+
 impl MeshElement {
     /// δ = n·(u_a − u_b) + R_a·θ_a − R_b·θ_b [m].
     #[inline(always)]
@@ -55,15 +113,10 @@ impl MeshElement {
             + (c[2] * at(y, i[2]) + c[5] * at(y, i[5]))
     }
 
-    /// δ̇ [m/s].
+    /// δ̇ [m/s], from `rates` = `y[n_dof..]` (the rate of coordinate i is `rates[i]`).
     #[inline(always)]
-    pub(super) fn dte_rate(&self, y: &[f64]) -> f64 {
-        let (i, c) = (&self.rate_index, &self.coef);
-        c[0] * at(y, i[0])
-            + c[1] * at(y, i[1])
-            + c[3] * at(y, i[3])
-            + c[4] * at(y, i[4])
-            + (c[2] * at(y, i[2]) + c[5] * at(y, i[5]))
+    pub(super) fn dte_rate(&self, rates: &[f64]) -> f64 {
+        self.dte(rates)
     }
 
     /// Adds the generalised forces −F·∂δ/∂q of a mesh force `f` [N] to `q`: −F·n and −F·R_a on
@@ -72,6 +125,34 @@ impl MeshElement {
     fn apply(&self, f: f64, q: &mut [f64]) {
         for j in 0..6 {
             add(q, self.index[j], -f * self.coef[j]);
+        }
+    }
+
+    /// Mesh force F_m [N] in contact `contact` (not separated) from δ, δ̇, k_m, c_m:
+    /// k_m·(δ ∓ b0) + c_m·δ̇, the sign of b0 that of the flank in contact.
+    #[inline(always)]
+    fn contact_force(&self, contact: Contact, dte: f64, dte_rate: f64, k: f64, c: f64) -> f64 {
+        debug_assert!(contact != Contact::Separated);
+        let b0 = if contact == Contact::Drive {
+            self.law.backlash
+        } else {
+            -self.law.backlash
+        };
+        // δ − (−b0) is δ + b0 exactly: this is MeshForceLaw::force in contact.
+        k * (dte - b0) + c * dte_rate
+    }
+
+    /// The mode of this mesh with contact `contact` in segment `segment`.
+    #[inline]
+    pub(super) fn mode(&self, contact: Contact, segment: Segment) -> MeshMode {
+        MeshMode {
+            contact,
+            damping: if self.piecewise_constant {
+                self.damping(segment.constant_stiffness)
+            } else {
+                f64::NAN
+            },
+            segment,
         }
     }
 
@@ -94,18 +175,19 @@ impl Assembly {
     #[inline(always)]
     pub fn mesh_state(&self, k: usize, t: f64, y: &[f64], mode: &MeshMode) -> MeshState {
         let m = &self.meshes[k];
+        assert!(y.len() >= self.n_states, "state of the wrong length");
         self.mesh_state_of(m, t, y, mode)
     }
 
     #[inline(always)]
     fn mesh_state_of(&self, m: &MeshElement, t: f64, y: &[f64], mode: &MeshMode) -> MeshState {
         let dte = m.dte(y);
-        let dte_rate = m.dte_rate(y);
-        let stiffness = m
-            .stiffness
-            .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
-        let damping = m.damping(stiffness);
-        let force = m.law.force(mode.contact, dte, dte_rate, stiffness, damping);
+        let dte_rate = m.dte_rate(split(y, self.n_dof).1);
+        let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
+        let force = match mode.contact {
+            Contact::Separated => 0.0,
+            contact => m.contact_force(contact, dte, dte_rate, stiffness, damping),
+        };
         MeshState {
             dte,
             dte_rate,
@@ -116,10 +198,42 @@ impl Assembly {
         }
     }
 
+    /// Mesh stiffness k_m [N/m] and damping c_m [N·s/m] of mesh `m` in `mode`: the segment's
+    /// constants, or for a model whose stiffness varies inside a segment, evaluated at the mesh
+    /// position.
+    #[inline(always)]
+    fn stiffness_of(&self, m: &MeshElement, t: f64, y: &[f64], mode: &MeshMode) -> (f64, f64) {
+        if m.piecewise_constant {
+            (mode.segment.constant_stiffness, mode.damping)
+        } else {
+            let k = m
+                .stiffness
+                .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
+            (k, m.damping(k))
+        }
+    }
+
+    /// Mesh force F_m of mesh `m` in contact mode `mode` (not separated) [N].
+    #[inline(always)]
+    fn contact_force_of(
+        &self,
+        m: &MeshElement,
+        t: f64,
+        y: &[f64],
+        rates: &[f64],
+        mode: &MeshMode,
+    ) -> f64 {
+        let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
+        let dte = m.dte(y);
+        let dte_rate = m.dte_rate(rates);
+        m.contact_force(mode.contact, dte, dte_rate, stiffness, damping)
+    }
+
     /// Every mesh's quantities, into `out` (length ≥ number of meshes).
     pub fn mesh_states(&self, t: f64, y: &[f64], modes: &Modes, out: &mut [MeshState]) {
-        for (k, mode) in modes.meshes().iter().enumerate() {
-            out[k] = self.mesh_state(k, t, y, mode);
+        assert!(y.len() >= self.n_states, "state of the wrong length");
+        for ((m, mode), out) in self.meshes.iter().zip(modes.meshes()).zip(out) {
+            *out = self.mesh_state_of(m, t, y, mode);
         }
     }
 
@@ -184,8 +298,9 @@ impl Assembly {
     /// The torque a constant-speed motor applies to hold body `i` on its prescribed rotation:
     /// what the body's free equation lacks to give the prescribed acceleration.
     fn holding_torque(&self, i: usize, t: f64, y: &[f64], meshes: &[MeshState]) -> f64 {
-        let mut q = vec![0.0; self.n_dof];
-        self.apply_drives(t, y, &mut q, &mut []);
+        assert!(y.len() >= self.n_states, "state of the wrong length");
+        let mut q = self.constant_forces[..self.n_dof].to_vec();
+        self.apply_drives(t, y, &mut q, |_, _| {});
         for (m, s) in self.meshes.iter().zip(meshes) {
             m.apply(s.force, &mut q);
         }
@@ -220,35 +335,43 @@ impl Assembly {
         }
     }
 
-    /// Gathers the generalised forces of motors, loads, meshes and shafts into `q`, in that
-    /// order; the PI integral rates go to `z_rates` (one per PI motor, when long enough).
+    /// The nominal rotation at `t`.
     #[inline(always)]
-    fn gather_forces(&self, t: f64, y: &[f64], modes: &Modes, q: &mut [f64], z_rates: &mut [f64]) {
-        self.apply_drives(t, y, q, z_rates);
-        for (m, mode) in self.meshes.iter().zip(modes.meshes.iter()) {
-            if mode.contact != Contact::Separated {
-                let f = self.mesh_state_of(m, t, y, mode).force;
-                m.apply(f, q);
+    fn nominal(&self, t: f64) -> Nominal {
+        if self.ramped {
+            Nominal {
+                t,
+                ramped: true,
+                angle: self.reference.angle(t),
+                speed: self.reference.speed_at(t),
+                acceleration: self.reference.acceleration(t),
+            }
+        } else {
+            Nominal {
+                t,
+                ramped: false,
+                angle: 0.0,
+                speed: 0.0,
+                acceleration: 0.0,
             }
         }
-        self.apply_shafts(y, q);
     }
 
-    /// Motor and load torques into `q`.
+    /// Adds the torques of the motors and loads whose torque varies to `q` (which starts from
+    /// `constant_forces`: the constant ones), motors first; `integral_rate(i, ż)` receives the
+    /// rate of each PI integral state i.
     #[inline(always)]
-    fn apply_drives(&self, t: f64, y: &[f64], q: &mut [f64], z_rates: &mut [f64]) {
-        let mut k_pi = 0;
-        for m in &self.motors {
+    fn apply_drives(&self, t: f64, y: &[f64], q: &mut [f64], mut integral_rate: impl FnMut(usize, f64)) {
+        for &k in &self.varying_motors {
+            let m = &self.motors[k];
             let (torque, rate) = self.motor_law_torque(m, t, y);
             add(q, self.bodies[m.body].psi, torque);
-            if m.integral.is_some() {
-                if let Some(z) = z_rates.get_mut(k_pi) {
-                    *z = rate;
-                }
-                k_pi += 1;
+            if let Some(i) = m.integral {
+                integral_rate(i, rate);
             }
         }
-        for l in &self.loads {
+        for &k in &self.varying_loads {
+            let l = &self.loads[k];
             let b = &self.bodies[l.body];
             add(
                 q,
@@ -270,80 +393,12 @@ impl Assembly {
         }
     }
 
-    /// Solves body `b`'s mass block for its accelerations; writes them into `dy`.
-    #[inline(always)]
-    fn solve_body(&self, b: &Body, t: f64, y: &[f64], q: &[f64], dy: &mut [f64]) {
-        let accel_ref = if self.ramped {
-            b.ratio * self.reference.acceleration(t)
-        } else {
-            0.0
-        };
-        set(dy, b.psi, at(y, b.vpsi));
-        let Some(l) = &b.lateral else {
-            let psidd = if b.prescribed {
-                accel_ref
-            } else if b.rho != 0.0 {
-                let phi = self.reference_angle(b, t) + at(y, b.psi) + b.beta;
-                let torque = at(q, b.psi) - b.sense as f64 * b.weight * b.rho * phi.cos();
-                torque * b.inv_inertia_about_centre
-            } else {
-                at(q, b.psi) * b.inv_inertia
-            };
-            set(dy, b.vpsi, psidd - accel_ref);
-            return;
-        };
-        let mut fx = at(q, l.x) - l.cx * at(y, l.vx) - l.kx * at(y, l.x);
-        let mut fy = at(q, l.y) - b.weight - l.cy * at(y, l.vy) - l.ky * at(y, l.y);
-        let torque = at(q, b.psi);
-        let (ax, ay, psidd) = if b.rho != 0.0 {
-            let (sp, cp) = (self.reference_angle(b, t) + at(y, b.psi) + b.beta).sin_cos();
-            let phid = self.reference_speed(b, t) + at(y, b.vpsi);
-            let cent = b.mass * b.rho * phid * phid;
-            fx += cent * cp;
-            let psidd;
-            if b.sense > 0 {
-                fy += cent * sp;
-                let torque = torque - b.weight * b.rho * cp;
-                psidd = if b.prescribed {
-                    accel_ref
-                } else {
-                    (torque + b.rho * (sp * fx - cp * fy)) * b.inv_inertia
-                };
-                (
-                    fx * b.inv_mass + b.rho * sp * psidd,
-                    fy * b.inv_mass - b.rho * cp * psidd,
-                    psidd,
-                )
-            } else {
-                fy -= cent * sp;
-                let torque = torque + b.weight * b.rho * cp;
-                psidd = if b.prescribed {
-                    accel_ref
-                } else {
-                    (torque + b.rho * (sp * fx + cp * fy)) * b.inv_inertia
-                };
-                (
-                    fx * b.inv_mass + b.rho * sp * psidd,
-                    fy * b.inv_mass + b.rho * cp * psidd,
-                    psidd,
-                )
-            }
-        } else {
-            let psidd = if b.prescribed {
-                accel_ref
-            } else {
-                torque * b.inv_inertia
-            };
-            (fx * b.inv_mass, fy * b.inv_mass, psidd)
-        };
-        set(dy, l.x, at(y, l.vx));
-        set(dy, l.y, at(y, l.vy));
-        set(dy, l.vx, ax);
-        set(dy, l.vy, ay);
-        set(dy, b.vpsi, psidd - accel_ref);
-    }
-
-    /// Time derivative `dy = f(t, y)` in modes `modes` (slices of length ≥ n_states).
+    /// Time derivative `dy = f(t, y)` in modes `modes` (arrays of the integrator's size
+    /// N ≥ n_states).
+    ///
+    /// The generalised forces Q start from the constant torques; the varying motors and loads,
+    /// the meshes in contact and the shafts add theirs, in that order. Each body then solves its
+    /// own mass block and writes its own rows: dq/dt = q̇ and its accelerations.
     #[inline(always)]
     pub fn derivatives_into<const N: usize>(
         &self,
@@ -352,25 +407,118 @@ impl Assembly {
         modes: &Modes,
         dy: &mut [f64; N],
     ) {
+        debug_assert!(self.n_states <= N);
         let n = self.n_dof;
-        let mut q = [0.0; N];
-        // Each body writes its own rows: dq/dt = q̇ and its accelerations.
-        let mut z_rates = [0.0; 4];
-        self.gather_forces(t, y, modes, &mut q[..n], &mut z_rates);
-        for b in &self.bodies {
-            self.solve_body(b, t, y, &q, dy);
+        let nominal = self.nominal(t);
+        let mut q: [f64; N] = self.constant_forces[..N]
+            .try_into()
+            .expect("N ≤ MAX_STATES");
+        if self.extras {
+            self.apply_drives(t, y, &mut q, |i, rate| set(dy, i, rate));
         }
-        if !self.has_pi {
-            return;
+        let rates = split(y, n).1;
+        for k in 0..self.meshes.len() {
+            let m = &self.meshes[k];
+            let mode = modes.mode(k);
+            if mode.contact != Contact::Separated {
+                let f = self.contact_force_of(m, t, y, rates, mode);
+                m.apply(f, &mut q);
+            }
         }
-        let mut k_pi = 0;
-        for m in &self.motors {
-            if let Some(i) = m.integral {
-                dy[i] = z_rates.get(k_pi).copied().unwrap_or(0.0);
-                k_pi += 1;
+        if self.extras {
+            self.apply_shafts(y, &mut q);
+        }
+        let (dq, dv) = split_mut(dy, n);
+        for b in &self.plain {
+            solve_lateral::<false>(b, &nominal, y, rates, &q, dq, dv);
+        }
+        if self.extras {
+            for b in &self.lateral {
+                solve_lateral::<true>(b, &nominal, y, rates, &q, dq, dv);
+            }
+            for b in &self.spinning {
+                solve_spin(b, &nominal, y, rates, &q, dq, dv);
             }
         }
     }
+}
+
+/// Solves the mass block of gear `b` (with bearings) for its accelerations, see the module
+/// docs; writes its rows of `dq` (= `dy[..n_dof]`) and `dv` (= `dy[n_dof..]`). `GENERAL` is
+/// false for a plain gear (concentric and free): its flags are then known and not checked.
+#[inline(always)]
+fn solve_lateral<const GENERAL: bool>(
+    b: &LateralBlock,
+    nominal: &Nominal,
+    y: &[f64],
+    rates: &[f64],
+    q: &[f64],
+    dq: &mut [f64],
+    dv: &mut [f64],
+) {
+    let (x, yi, psi) = (b.x, b.x + 1, b.x + 2);
+    let mut fx = at(q, x) - b.cx * at(rates, x) - b.kx * at(y, x);
+    let mut fy = at(q, yi) - b.weight - b.cy * at(rates, yi) - b.ky * at(y, yi);
+    let torque = at(q, psi);
+    let accel_ref = nominal.acceleration(b.ratio);
+    let (ax, ay, psidd) = if GENERAL && b.eccentric {
+        let phi = nominal.angle(b.ratio, b.speed) + at(y, psi) + b.beta;
+        let (sp, cp) = phi.sin_cos();
+        // s·cos φ: the sense enters the block only through it (exact, s = ±1).
+        let scp = b.sense * cp;
+        let phid = nominal.speed(b.ratio, b.speed) + at(rates, psi);
+        let cent = b.mass_rho * phid * phid;
+        fx += cent * cp;
+        fy += b.sense * (cent * sp);
+        let psidd = if b.prescribed {
+            accel_ref
+        } else {
+            (torque - b.weight_rho * scp + b.rho * (sp * fx - scp * fy)) * b.inv_inertia
+        };
+        (
+            fx * b.inv_mass + b.rho * sp * psidd,
+            fy * b.inv_mass - b.rho * scp * psidd,
+            psidd,
+        )
+    } else {
+        let psidd = if GENERAL && b.prescribed {
+            accel_ref
+        } else {
+            torque * b.inv_inertia
+        };
+        (fx * b.inv_mass, fy * b.inv_mass, psidd)
+    };
+    set(dq, x, at(rates, x));
+    set(dq, yi, at(rates, yi));
+    set(dq, psi, at(rates, psi));
+    set(dv, x, ax);
+    set(dv, yi, ay);
+    set(dv, psi, psidd - accel_ref);
+}
+
+/// Solves the equation of body `b` that only turns; writes its rows of `dq` and `dv`.
+#[inline(always)]
+fn solve_spin(
+    b: &SpinBlock,
+    nominal: &Nominal,
+    y: &[f64],
+    rates: &[f64],
+    q: &[f64],
+    dq: &mut [f64],
+    dv: &mut [f64],
+) {
+    let psi = b.psi;
+    let accel_ref = nominal.acceleration(b.ratio);
+    let psidd = if b.prescribed {
+        accel_ref
+    } else if b.eccentric {
+        let phi = nominal.angle(b.ratio, b.speed) + at(y, psi) + b.beta;
+        (at(q, psi) - b.weight_torque * phi.cos()) * b.inv_inertia
+    } else {
+        at(q, psi) * b.inv_inertia
+    };
+    set(dq, psi, at(rates, psi));
+    set(dv, psi, psidd - accel_ref);
 }
 
 /// One guard of the assembled system, decoded from the integrator's guard index.
@@ -401,7 +549,9 @@ impl Assembly {
     #[inline(always)]
     fn write_guards(&self, t: f64, y: &[f64], modes: &Modes, out: &mut [f64; MAX_GUARDS]) -> usize {
         let mut n = 0;
-        for (m, mode) in self.meshes.iter().zip(modes.meshes.iter()) {
+        for k in 0..self.meshes.len() {
+            let m = &self.meshes[k];
+            let mode = modes.mode(k);
             let dte = m.dte(y);
             let b0 = m.law.backlash;
             match mode.contact {
@@ -419,7 +569,7 @@ impl Assembly {
                     n += 1;
                 }
             }
-            if m.phase == MeshPhase::Angle && mode.segment.end.is_finite() {
+            if m.angle_phased && mode.segment.end.is_finite() {
                 let u = self.mesh_position(m, t, y);
                 out[n] = mode.segment.end - u;
                 out[n + 1] = u - mode.segment.start;
@@ -484,14 +634,15 @@ impl<const N: usize> HybridSystem<N> for Assembly {
                 && mode.segment.end.is_finite()
                 && self.time_of_mesh_position(m, mode.segment.end) <= t
             {
-                mode.segment = m.stiffness.next_segment(&mode.segment);
+                *mode = m.mode(mode.contact, m.stiffness.next_segment(&mode.segment));
             }
         }
         next
     }
 
-    #[inline]
+    #[inline(always)]
     fn guards(&self, t: f64, y: &[f64; N], modes: &Modes, out: &mut [f64; MAX_GUARDS]) -> usize {
+        debug_assert!(self.n_states <= N);
         self.write_guards(t, y, modes, out)
     }
 
@@ -516,12 +667,13 @@ impl<const N: usize> HybridSystem<N> for Assembly {
             Guard::SegmentEnd { mesh } => {
                 let m = &self.meshes[mesh];
                 let mode = &mut next.meshes_mut()[mesh];
-                mode.segment = m.stiffness.next_segment(&mode.segment);
+                *mode = m.mode(mode.contact, m.stiffness.next_segment(&mode.segment));
             }
             Guard::SegmentStart { mesh } => {
                 let m = &self.meshes[mesh];
                 let u = self.mesh_position(m, t, y);
-                next.meshes_mut()[mesh].segment = m.stiffness.segment_at(u);
+                let mode = &mut next.meshes_mut()[mesh];
+                *mode = m.mode(mode.contact, m.stiffness.segment_at(u));
             }
         }
         next
