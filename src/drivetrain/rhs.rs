@@ -206,11 +206,18 @@ impl Assembly {
         if m.piecewise_constant {
             (mode.segment.constant_stiffness, mode.damping)
         } else {
-            let k = m
-                .stiffness
-                .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
-            (k, m.damping(k))
+            self.varying_stiffness(m, t, y, mode)
         }
+    }
+
+    /// [`Self::stiffness_of`] for a model whose stiffness varies inside a segment: kept out of
+    /// line, so that nothing of it is evaluated on the piecewise-constant path.
+    #[inline(never)]
+    fn varying_stiffness(&self, m: &MeshElement, t: f64, y: &[f64], mode: &MeshMode) -> (f64, f64) {
+        let k = m
+            .stiffness
+            .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
+        (k, m.damping(k))
     }
 
     /// Mesh force F_m of mesh `m` in contact mode `mode` (not separated) [N].
@@ -230,10 +237,16 @@ impl Assembly {
     }
 
     /// Every mesh's quantities, into `out` (length ≥ number of meshes).
+    #[inline]
     pub fn mesh_states(&self, t: f64, y: &[f64], modes: &Modes, out: &mut [MeshState]) {
-        assert!(y.len() >= self.n_states, "state of the wrong length");
-        for ((m, mode), out) in self.meshes.iter().zip(modes.meshes()).zip(out) {
-            *out = self.mesh_state_of(m, t, y, mode);
+        assert!(
+            y.len() >= self.n_states && out.len() >= self.meshes.len(),
+            "state or output of the wrong length"
+        );
+        for (k, m) in self.meshes.iter().enumerate() {
+            // SAFETY: k < meshes.len() ≤ out.len(), asserted above.
+            let out = unsafe { out.get_unchecked_mut(k) };
+            *out = self.mesh_state_of(m, t, y, modes.mode(k));
         }
     }
 
@@ -337,8 +350,8 @@ impl Assembly {
 
     /// The nominal rotation at `t`.
     #[inline(always)]
-    fn nominal(&self, t: f64) -> Nominal {
-        if self.ramped {
+    fn nominal(&self, t: f64, ramped: bool) -> Nominal {
+        if ramped {
             Nominal {
                 t,
                 ramped: true,
@@ -407,32 +420,51 @@ impl Assembly {
         modes: &Modes,
         dy: &mut [f64; N],
     ) {
+        self.derivatives_counted::<N, DYNAMIC, DYNAMIC, true>(t, y, modes, dy)
+    }
+
+    /// [`Self::derivatives_into`] over `M` meshes and `P` plain gears ([`DYNAMIC`]: as many as
+    /// the assembly holds; a fixed count is the assembly's, checked where a fixed count is used).
+    /// `GENERAL` false: the assembly has nothing else (no extras) and no ramp.
+    #[inline(always)]
+    fn derivatives_counted<const N: usize, const M: usize, const P: usize, const GENERAL: bool>(
+        &self,
+        t: f64,
+        y: &[f64; N],
+        modes: &Modes,
+        dy: &mut [f64; N],
+    ) {
         debug_assert!(self.n_states <= N);
+        debug_assert!(GENERAL || !(self.extras || self.ramped));
         let n = self.n_dof;
-        let nominal = self.nominal(t);
+        let extras = GENERAL && self.extras;
+        let nominal = self.nominal(t, GENERAL && self.ramped);
         let mut q: [f64; N] = self.constant_forces[..N]
             .try_into()
             .expect("N ≤ MAX_STATES");
-        if self.extras {
+        if extras {
             self.apply_drives(t, y, &mut q, |i, rate| set(dy, i, rate));
         }
         let rates = split(y, n).1;
-        for k in 0..self.meshes.len() {
-            let m = &self.meshes[k];
+        for k in 0..count::<M>(self.meshes.len()) {
+            // SAFETY: k < count ≤ meshes.len() (see `count`).
+            let m = unsafe { self.meshes.get_unchecked(k) };
             let mode = modes.mode(k);
             if mode.contact != Contact::Separated {
                 let f = self.contact_force_of(m, t, y, rates, mode);
                 m.apply(f, &mut q);
             }
         }
-        if self.extras {
+        if extras {
             self.apply_shafts(y, &mut q);
         }
         let (dq, dv) = split_mut(dy, n);
-        for b in &self.plain {
+        for i in 0..count::<P>(self.plain.len()) {
+            // SAFETY: i < count ≤ plain.len() (see `count`).
+            let b = unsafe { self.plain.get_unchecked(i) };
             solve_lateral::<false>(b, &nominal, y, rates, &q, dq, dv);
         }
-        if self.extras {
+        if extras {
             for b in &self.lateral {
                 solve_lateral::<true>(b, &nominal, y, rates, &q, dq, dv);
             }
@@ -440,6 +472,23 @@ impl Assembly {
                 solve_spin(b, &nominal, y, rates, &q, dq, dv);
             }
         }
+    }
+}
+
+/// An element count of the right-hand side's loops meaning "as many as the assembly holds".
+const DYNAMIC: usize = usize::MAX;
+
+/// The trip count of a loop over `len` elements counted by `C`: `len` for [`DYNAMIC`], else the
+/// constant `C` (the loop is unrolled), which must equal `len` (checked where a fixed count is
+/// used).
+/// Either way the count is ≤ len, so the elements below it may be read without a bounds check.
+#[inline(always)]
+fn count<const C: usize>(len: usize) -> usize {
+    if C == DYNAMIC {
+        len
+    } else {
+        debug_assert_eq!(C, len);
+        C
     }
 }
 
@@ -547,10 +596,17 @@ pub enum Guard {
 impl Assembly {
     /// The guards of `modes` in integrator order, and how many.
     #[inline(always)]
-    fn write_guards(&self, t: f64, y: &[f64], modes: &Modes, out: &mut [f64; MAX_GUARDS]) -> usize {
+    fn write_guards<const M: usize>(
+        &self,
+        t: f64,
+        y: &[f64],
+        modes: &Modes,
+        out: &mut [f64; MAX_GUARDS],
+    ) -> usize {
         let mut n = 0;
-        for k in 0..self.meshes.len() {
-            let m = &self.meshes[k];
+        for k in 0..count::<M>(self.meshes.len()) {
+            // SAFETY: k < count ≤ meshes.len() (see `count`).
+            let m = unsafe { self.meshes.get_unchecked(k) };
             let mode = modes.mode(k);
             let dte = m.dte(y);
             let b0 = m.law.backlash;
@@ -577,6 +633,21 @@ impl Assembly {
             }
         }
         n
+    }
+
+    /// The earliest known end of a time-phased mesh's segment in `modes` (∞ if none).
+    #[inline(always)]
+    fn mode_end<const M: usize>(&self, modes: &Modes) -> f64 {
+        let mut end = f64::INFINITY;
+        for k in 0..count::<M>(self.meshes.len()) {
+            // SAFETY: k < count ≤ meshes.len() (see `count`).
+            let m = unsafe { self.meshes.get_unchecked(k) };
+            let mode = modes.mode(k);
+            if !m.angle_phased && mode.segment.end.is_finite() {
+                end = end.min(self.time_of_mesh_position(m, mode.segment.end));
+            }
+        }
+        end
     }
 
     /// Decodes guard index `which` of `modes`.
@@ -618,13 +689,7 @@ impl<const N: usize> HybridSystem<N> for Assembly {
     }
 
     fn mode_end_time(&self, modes: &Modes) -> f64 {
-        let mut end = f64::INFINITY;
-        for (m, mode) in self.meshes.iter().zip(modes.meshes.iter()) {
-            if m.phase == MeshPhase::Time && mode.segment.end.is_finite() {
-                end = end.min(self.time_of_mesh_position(m, mode.segment.end));
-            }
-        }
-        end
+        self.mode_end::<DYNAMIC>(modes)
     }
 
     fn mode_after_end(&self, t: f64, _y: &[f64; N], modes: &Modes) -> Modes {
@@ -643,7 +708,7 @@ impl<const N: usize> HybridSystem<N> for Assembly {
     #[inline(always)]
     fn guards(&self, t: f64, y: &[f64; N], modes: &Modes, out: &mut [f64; MAX_GUARDS]) -> usize {
         debug_assert!(self.n_states <= N);
-        self.write_guards(t, y, modes, out)
+        self.write_guards::<DYNAMIC>(t, y, modes, out)
     }
 
     /// δ ∓ b0 is linear in the state; the angle-driven mesh position is affine in t and θ for
@@ -722,3 +787,4 @@ impl<const N: usize> HybridSystem<N> for Assembly {
         cap
     }
 }
+
