@@ -15,9 +15,13 @@
 //! Samples and located contact events go to a [`SampleSink`]; [`Recorder`] keeps them all (for
 //! `geardyn run`), a sweep uses a sink that keeps only statistics, so memory stays flat.
 
-use crate::drivetrain::{Assembly, MeshState, Modes, StartKind, StaticError, MAX_MESHES};
+use crate::drivetrain::{
+    Assembly, MeshState, Modes, StartKind, StaticError, Unrolled, MAX_MESHES,
+};
 use crate::dynamics::{GearPair, InitialState, SimulationSettings};
-use crate::integrator::{self, Event, IntegrationError, Observer, Options, Statistics};
+use crate::integrator::{
+    self, Event, HybridSystem, IntegrationError, Observer, Options, Statistics,
+};
 use crate::mesh::Contact;
 
 /// One sample as a sink sees it.
@@ -261,20 +265,27 @@ impl Simulation {
             self.n_states(),
             "start state of the wrong length"
         );
+        let a = &self.assembly;
+        // One mesh between two concentric gears on bearings and nothing else (the paper's pair,
+        // 12 states): the same right-hand side with its element loops unrolled.
+        if let Some(pair) = Unrolled::<1, 2>::new(a) {
+            return self.run_sized::<12, _, K>(&pair, start, options, sink);
+        }
         match self.n_states() {
-            0..=12 => self.run_sized::<12, K>(start, options, sink),
-            13..=16 => self.run_sized::<16, K>(start, options, sink),
-            17..=24 => self.run_sized::<24, K>(start, options, sink),
-            25..=32 => self.run_sized::<32, K>(start, options, sink),
-            33..=48 => self.run_sized::<48, K>(start, options, sink),
-            49..=64 => self.run_sized::<64, K>(start, options, sink),
-            65..=96 => self.run_sized::<96, K>(start, options, sink),
-            _ => self.run_sized::<128, K>(start, options, sink),
+            0..=12 => self.run_sized::<12, _, K>(a, start, options, sink),
+            13..=16 => self.run_sized::<16, _, K>(a, start, options, sink),
+            17..=24 => self.run_sized::<24, _, K>(a, start, options, sink),
+            25..=32 => self.run_sized::<32, _, K>(a, start, options, sink),
+            33..=48 => self.run_sized::<48, _, K>(a, start, options, sink),
+            49..=64 => self.run_sized::<64, _, K>(a, start, options, sink),
+            65..=96 => self.run_sized::<96, _, K>(a, start, options, sink),
+            _ => self.run_sized::<128, _, K>(a, start, options, sink),
         }
     }
 
-    fn run_sized<const N: usize, K: SampleSink>(
+    fn run_sized<const N: usize, S: HybridSystem<N, Mode = Modes>, K: SampleSink>(
         &self,
+        system: &S,
         start: Start,
         options: &Options,
         sink: &mut K,
@@ -302,7 +313,7 @@ impl Simulation {
         };
         let mut statistics = Statistics::default();
         let end = integrator::integrate(
-            &self.assembly,
+            system,
             options,
             start.time,
             y0,

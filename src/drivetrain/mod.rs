@@ -24,7 +24,7 @@ pub use linear::{LinearSystem, NaturalMode};
 pub use model::{
     Bearing, BodyRef, Drivetrain, Gear, Load, LoadLaw, Mesh, Motor, MotorLaw, Ramp, Rotor, Shaft,
 };
-pub use rhs::Guard;
+pub use rhs::{Guard, Unrolled};
 pub use statics::{StartKind, StaticError};
 
 use crate::dynamics::GearPair;

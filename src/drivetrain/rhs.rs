@@ -424,7 +424,7 @@ impl Assembly {
     }
 
     /// [`Self::derivatives_into`] over `M` meshes and `P` plain gears ([`DYNAMIC`]: as many as
-    /// the assembly holds; a fixed count is the assembly's, checked where a fixed count is used).
+    /// the assembly holds; a fixed count is the assembly's, checked by [`Unrolled::new`]).
     /// `GENERAL` false: the assembly has nothing else (no extras) and no ramp.
     #[inline(always)]
     fn derivatives_counted<const N: usize, const M: usize, const P: usize, const GENERAL: bool>(
@@ -479,8 +479,8 @@ impl Assembly {
 const DYNAMIC: usize = usize::MAX;
 
 /// The trip count of a loop over `len` elements counted by `C`: `len` for [`DYNAMIC`], else the
-/// constant `C` (the loop is unrolled), which must equal `len` (checked where a fixed count is
-/// used).
+/// constant `C` (the loop is unrolled). A fixed count is used only by [`Unrolled`], whose only
+/// constructor checked that it equals `len` (the assembly is borrowed immutably meanwhile).
 /// Either way the count is ≤ len, so the elements below it may be read without a bounds check.
 #[inline(always)]
 fn count<const C: usize>(len: usize) -> usize {
@@ -788,3 +788,77 @@ impl<const N: usize> HybridSystem<N> for Assembly {
     }
 }
 
+/// The assembly as a system whose element counts are fixed at compile time: `MESHES` meshes,
+/// `GEARS` plain gears (with bearings, concentric, free) and nothing else (no other bodies,
+/// shafts, speed-dependent motors or loads, no ramp). The right-hand side, the guards and the
+/// mode end are the assembly's own generic code with these counts as constants, so that the
+/// element loops are unrolled; every other method is the assembly's.
+#[derive(Debug, Clone, Copy)]
+pub struct Unrolled<'a, const MESHES: usize, const GEARS: usize> {
+    assembly: &'a Assembly,
+}
+
+impl<'a, const M: usize, const P: usize> Unrolled<'a, M, P> {
+    /// `assembly` with its counts fixed, if it has exactly `M` meshes and `P` plain gears and
+    /// nothing else.
+    pub fn new(assembly: &'a Assembly) -> Option<Self> {
+        let fits = M != DYNAMIC
+            && P != DYNAMIC
+            && assembly.meshes.len() == M
+            && assembly.plain.len() == P
+            && !assembly.extras
+            && !assembly.ramped;
+        fits.then_some(Unrolled { assembly })
+    }
+
+    /// The assembly.
+    pub fn assembly(&self) -> &'a Assembly {
+        self.assembly
+    }
+}
+
+impl<const N: usize, const M: usize, const P: usize> HybridSystem<N> for Unrolled<'_, M, P> {
+    type Mode = Modes;
+
+    #[inline(always)]
+    fn derivatives(&self, t: f64, y: &[f64; N], mode: &Modes, dy: &mut [f64; N]) {
+        self.assembly
+            .derivatives_counted::<N, M, P, false>(t, y, mode, dy)
+    }
+
+    #[inline(always)]
+    fn mode_end_time(&self, modes: &Modes) -> f64 {
+        self.assembly.mode_end::<M>(modes)
+    }
+
+    fn mode_after_end(&self, t: f64, y: &[f64; N], modes: &Modes) -> Modes {
+        HybridSystem::<N>::mode_after_end(self.assembly, t, y, modes)
+    }
+
+    #[inline(always)]
+    fn guards(&self, t: f64, y: &[f64; N], modes: &Modes, out: &mut [f64; MAX_GUARDS]) -> usize {
+        debug_assert!(self.assembly.n_states <= N);
+        self.assembly.write_guards::<M>(t, y, modes, out)
+    }
+
+    #[inline(always)]
+    fn guards_are_affine(&self, modes: &Modes) -> bool {
+        HybridSystem::<N>::guards_are_affine(self.assembly, modes)
+    }
+
+    fn mode_after_guard(&self, which: usize, t: f64, y: &[f64; N], modes: &Modes) -> Modes {
+        HybridSystem::<N>::mode_after_guard(self.assembly, which, t, y, modes)
+    }
+
+    fn absolute_tolerance(&self, atol: f64) -> [f64; N] {
+        HybridSystem::<N>::absolute_tolerance(self.assembly, atol)
+    }
+
+    fn active_states(&self) -> usize {
+        HybridSystem::<N>::active_states(self.assembly)
+    }
+
+    fn relative_scale_cap(&self) -> [f64; N] {
+        HybridSystem::<N>::relative_scale_cap(self.assembly)
+    }
+}
