@@ -15,9 +15,7 @@
 //! Samples and located contact events go to a [`SampleSink`]; [`Recorder`] keeps them all (for
 //! `geardyn run`), a sweep uses a sink that keeps only statistics, so memory stays flat.
 
-use crate::drivetrain::{
-    Assembly, MeshState, Modes, StartKind, StaticError, Unrolled, MAX_MESHES,
-};
+use crate::drivetrain::{Assembly, MeshState, Modes, StartKind, StaticError, Unrolled, MAX_MESHES};
 use crate::dynamics::{GearPair, InitialState, SimulationSettings};
 use crate::integrator::{
     self, Event, HybridSystem, IntegrationError, Observer, Options, Statistics,
@@ -139,7 +137,7 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Prepares a run of the MODEL.md-format pair (its `"rest"` is the nominal rotation,
+    /// Prepares a run of the pair-format pair (its `"rest"` is the nominal rotation,
     /// undeflected).
     pub fn new(pair: &GearPair, settings: &SimulationSettings) -> Self {
         let start = match settings.initial_state {

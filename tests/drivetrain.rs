@@ -400,7 +400,7 @@ fn pair_run(sets: &[&str]) -> Recorder {
     rec
 }
 
-/// The MODEL.md pair assembled from elements gives the DTE of the hand-written pair equations it
+/// The docs/model.md pair assembled from elements gives the DTE of the hand-written pair equations it
 /// replaced (themselves checked against an independent SciPy implementation) to 1e-12 m, on the
 /// paper case and on a case with both gears eccentric and double-sided impacts.
 #[test]

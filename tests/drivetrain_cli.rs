@@ -1,4 +1,4 @@
-//! `geardyn check` on drivetrain-format cases (DRIVETRAIN.md §4): valid cases, warnings for
+//! `geardyn check` on drivetrain-format cases (the README's case-file table): valid cases, warnings for
 //! implausible values, and bad input (exit code 2, the key named).
 
 use std::path::Path;
@@ -90,7 +90,7 @@ fn bad_drivetrains_exit_with_code_2_and_name_the_key() {
                 "[simulation]",
                 "[bearings]\nstiffness = 1e8\n[simulation]",
             ),
-            "error: the case mixes MODEL.md-format sections ([bearings])",
+            "error: the case mixes pair-format sections ([bearings])",
         ),
         (
             edited(

@@ -1,11 +1,11 @@
-//! The drivetrain format (DRIVETRAIN.md §4): `[system]`, `[gears.NAME]`, `[rotors.NAME]`,
+//! The drivetrain format (the README's case-file table): `[system]`, `[gears.NAME]`, `[rotors.NAME]`,
 //! `[shafts.NAME]`, `[meshes.NAME]`, `[motors.NAME]`, `[loads.NAME]` → a validated
 //! [`Drivetrain`] with the nominal rotation of its driving body.
 //!
 //! Elements are read in file order (the first motor drives, the first mesh sets the output grid
 //! unless `simulation.grid_mesh` names another). References (`on`, `driver`, `driven`,
 //! `between`) are checked against the element names; senses and speed ratios come from
-//! [`Kinematics::of`]. Choices this format makes where DRIVETRAIN.md is silent:
+//! [`Kinematics::of`]. Choices this format makes where docs/drivetrain.md is silent:
 //!
 //! * `backlash` defaults to 0 (no clearance), as for the planetary meshes of §5;
 //! * both gears of a mesh need the same module, pressure angle and addendum coefficient (and,

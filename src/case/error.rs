@@ -94,9 +94,9 @@ pub enum CaseError {
         error: crate::mesh::EnergyError,
     },
     /// Sections of both formats in one case.
-    #[error("the case mixes MODEL.md-format sections ({pair}) with drivetrain-format sections ({drivetrain}); write it in one format")]
+    #[error("the case mixes pair-format sections ({pair}) with drivetrain-format sections ({drivetrain}); write it in one format")]
     MixedFormats {
-        /// The MODEL.md-format sections given.
+        /// The pair-format sections given.
         pair: String,
         /// The drivetrain-format sections given.
         drivetrain: String,
@@ -106,7 +106,7 @@ pub enum CaseError {
     WrongFormat {
         /// Full key as given.
         key: String,
-        /// The format the key belongs to ("MODEL.md-format").
+        /// The format the key belongs to ("pair-format").
         key_format: &'static str,
         /// The case's format ("drivetrain format ([gears.NAME], …)").
         case_format: &'static str,
@@ -132,8 +132,8 @@ pub enum CaseError {
         /// What is wrong.
         message: String,
     },
-    /// A command that needs the single pair of a MODEL.md-format case got a drivetrain.
-    #[error("{command} needs a MODEL.md-format case ([pinion], [gear], [geometry], …); case {case:?} is in the drivetrain format")]
+    /// A command that needs the single pair of a pair-format case got a drivetrain.
+    #[error("{command} needs a pair-format case ([pinion], [gear], [geometry], …); case {case:?} is in the drivetrain format")]
     NeedsPair {
         /// The command (`geardyn paper`).
         command: String,

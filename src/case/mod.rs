@@ -1,7 +1,7 @@
 //! Case files: reading, overriding (`--set`), validating and resolving.
 //!
-//! A case is in one of two formats: MODEL.md's (`[pinion]`, `[gear]`, `[geometry]`, `[mesh]`,
-//! `[bearings]`, `[load]`: one pair, unchanged) or the drivetrain format of DRIVETRAIN.md §4
+//! A case is in one of two formats: docs/model.md's (`[pinion]`, `[gear]`, `[geometry]`, `[mesh]`,
+//! `[bearings]`, `[load]`: one pair, unchanged) or the drivetrain format of the README's case-file table
 //! (`[system]`, `[gears.NAME]`, `[rotors.NAME]`, `[shafts.NAME]`, `[meshes.NAME]`,
 //! `[motors.NAME]`, `[loads.NAME]`); `[case]` and `[simulation]` belong to both, and mixing the
 //! formats is an error. Both resolve to a [`Drivetrain`] (the pair through
@@ -28,7 +28,7 @@
 //! derived defaults (inertia ½·m·r², output torque T1·R2/R1, contact ratio, constant stiffness k̄)
 //! are written as numbers, so the table re-runs the same case exactly.
 //!
-//! `cases/paper.toml` is the paper's Table 1 with the MODEL.md §5 defaults written out.
+//! `cases/paper.toml` is the paper's Table 1 with the docs/model.md §6 defaults written out.
 
 mod drivetrain;
 mod error;
@@ -70,13 +70,13 @@ pub struct CaseFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CaseFormat {
-    /// MODEL.md §6: one pair.
+    /// the README's case-file table: one pair.
     Pair,
-    /// DRIVETRAIN.md §4: elements.
+    /// the README's case-file table: elements.
     Drivetrain,
 }
 
-/// A fully validated case: the drivetrain (and, for the MODEL.md format, the pair), its nominal
+/// A fully validated case: the drivetrain (and, for the pair format, the pair), its nominal
 /// rotation and the run settings, in SI units and radians.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
@@ -84,9 +84,9 @@ pub struct Case {
     pub name: String,
     /// The format it was written in.
     pub format: CaseFormat,
-    /// Physical parameters of the gear pair (MODEL.md-format cases only).
+    /// Physical parameters of the gear pair (pair-format cases only).
     pub pair: Option<GearPair>,
-    /// The drivetrain (the pair as a drivetrain for the MODEL.md format).
+    /// The drivetrain (the pair as a drivetrain for the pair format).
     pub drivetrain: Drivetrain,
     /// Nominal rotation of the driving body (the first motor's): its constant speed, set-speed
     /// ramp, the operating point of a speed-dependent motor, or its initial speed.
@@ -166,7 +166,7 @@ impl Case {
         }
     }
 
-    /// The pair, for a command that needs a MODEL.md-format case.
+    /// The pair, for a command that needs a pair-format case.
     pub fn pair_for(&self, command: &str) -> Result<&GearPair, CaseError> {
         self.pair.as_ref().ok_or_else(|| CaseError::NeedsPair {
             command: command.to_string(),
@@ -174,7 +174,7 @@ impl Case {
         })
     }
 
-    /// Number of output samples in the kept window, `round(duration·N/T_m)` (MODEL.md §5).
+    /// Number of output samples in the kept window, `round(duration·N/T_m)` (docs/model.md §6).
     pub fn output_samples(&self) -> u64 {
         let n = self.simulation.samples_per_mesh_period as f64;
         (self.simulation.duration * n / self.mesh_period()).round() as u64
@@ -234,7 +234,7 @@ impl CaseFile {
 
     /// Applies a `--set section.key=value` assignment. The value is read as a TOML value
     /// (`mesh.model="constant"`, `load.input_torque=80`); text that is not a TOML value is taken
-    /// as a string (`mesh.model=constant`), MODEL.md §6. The value is checked by [`Self::resolve`].
+    /// as a string (`mesh.model=constant`), the README's case-file table. The value is checked by [`Self::resolve`].
     pub fn set(&mut self, assignment: &str) -> Result<(), CaseError> {
         let bad = |reason: &str| CaseError::BadAssignment {
             assignment: assignment.to_string(),
@@ -348,7 +348,7 @@ impl CaseFile {
         }
     }
 
-    /// The format of the case (MODEL.md's when it has no section of either).
+    /// The format of the case (docs/model.md's when it has no section of either).
     pub fn format(&self) -> CaseFormat {
         match format_of(&self.table) {
             Some(Format::Drivetrain) => CaseFormat::Drivetrain,
@@ -451,14 +451,14 @@ fn header_name(section: &schema::Section) -> String {
 
 fn format_name(f: Format) -> &'static str {
     match f {
-        Format::Pair => "MODEL.md-format",
+        Format::Pair => "pair-format",
         _ => "drivetrain-format",
     }
 }
 
 fn case_format_name(f: Format) -> &'static str {
     match f {
-        Format::Pair => "MODEL.md format ([pinion], [gear], [geometry], [mesh], …)",
+        Format::Pair => "pair format ([pinion], [gear], [geometry], [mesh], …)",
         _ => "drivetrain format ([gears.NAME], [meshes.NAME], [motors.NAME], …)",
     }
 }

@@ -1,4 +1,4 @@
-//! The MODEL.md format: one pair, `[pinion]`, `[gear]`, `[geometry]`, `[mesh]`, `[bearings]`,
+//! The pair format: one pair, `[pinion]`, `[gear]`, `[geometry]`, `[mesh]`, `[bearings]`,
 //! `[load]` → a [`GearPair`] (and the same pair as a [`Drivetrain`]).
 
 use super::error::CaseError;
@@ -10,7 +10,7 @@ use crate::drivetrain::{Drivetrain, Reference, StartKind};
 use crate::dynamics::{Bearing, GearBody, GearPair, InitialState};
 use crate::mesh::{MeshForceLaw, MeshPhase};
 
-/// Resolves a MODEL.md-format case.
+/// Resolves a pair-format case.
 pub(super) fn resolve(r: &mut Resolver<'_>, name: String) -> Result<Case, CaseError> {
     // [mesh] model first: it decides which keys are used and which contact ratios are allowed.
     let (model, fit) = stiffness::model_choice(r, "mesh")?;

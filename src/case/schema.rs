@@ -9,8 +9,8 @@
 //! silently falls back to its default.
 //!
 //! Sections are either plain (`[mesh]`, keys `mesh.KEY`) or element tables (`[gears.NAME]`,
-//! keys `gears.NAME.KEY`), and belong to the MODEL.md format, the drivetrain format
-//! (DRIVETRAIN.md §4) or both (`[case]`, `[simulation]`).
+//! keys `gears.NAME.KEY`), and belong to the pair format, the drivetrain format
+//! (the README's case-file table) or both (`[case]`, `[simulation]`).
 
 /// One end of an allowed interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,9 +224,9 @@ pub struct Usual {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
-    /// MODEL.md §6: one pair, `[pinion]`, `[gear]`, `[geometry]`, `[mesh]`, `[bearings]`, `[load]`.
+    /// the README's case-file table: one pair, `[pinion]`, `[gear]`, `[geometry]`, `[mesh]`, `[bearings]`, `[load]`.
     Pair,
-    /// DRIVETRAIN.md §4: `[system]`, `[gears.NAME]`, `[rotors.NAME]`, … `[loads.NAME]`.
+    /// the README's case-file table: `[system]`, `[gears.NAME]`, `[rotors.NAME]`, … `[loads.NAME]`.
     Drivetrain,
     /// Both formats (`[case]`, `[simulation]`).
     Both,
@@ -766,7 +766,7 @@ pub const KEYS: &[KeyDef] = &[
         "-",
         Kind::Choice(&["static", "rest"]),
         Default::Text("static"),
-        "the initial state (\"rest\": MODEL.md format undeflected at the nominal speed, drivetrain format standstill)",
+        "the initial state (\"rest\": pair format undeflected at the nominal speed, drivetrain format standstill)",
     )
     .at("simulation"),
     real(
@@ -1295,10 +1295,10 @@ pub fn key_table_markdown() -> String {
     let mut out = String::new();
     let groups = [
         (Format::Both, "Both formats"),
-        (Format::Pair, "MODEL.md format (one pair)"),
+        (Format::Pair, "pair format (one pair)"),
         (
             Format::Drivetrain,
-            "Drivetrain format (DRIVETRAIN.md §4; `NAME` is an element name, `[A-Za-z0-9_-]+`, unique across all elements)",
+            "Drivetrain format (the README's case-file table; `NAME` is an element name, `[A-Za-z0-9_-]+`, unique across all elements)",
         ),
     ];
     for (format, title) in groups {

@@ -2,7 +2,7 @@
 //! of `[mesh]` / `[meshes.NAME]` (rectangular, constant, energy, fourier, table) and the
 //! potential-energy model built from the two gears' blanks.
 //!
-//! [`PairKeys`] says where the keys live: the MODEL.md format reads the stiffness keys from
+//! [`PairKeys`] says where the keys live: the pair format reads the stiffness keys from
 //! `[mesh]`, ε from `[geometry]` and the blanks from `[pinion]`, `[gear]`; the drivetrain format
 //! reads them from `[meshes.NAME]` and the driver's and driven gear's `[gears.NAME]`.
 
@@ -33,7 +33,7 @@ pub(super) struct PairKeys<'s> {
 }
 
 impl PairKeys<'_> {
-    /// The MODEL.md-format pair.
+    /// The pair-format pair.
     pub(super) fn pair() -> PairKeys<'static> {
         PairKeys {
             mesh: "mesh",

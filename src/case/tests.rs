@@ -5,16 +5,16 @@ use crate::dynamics::{InitialState, Method};
 use crate::mesh::{MeshPhase, StiffnessModel};
 use std::f64::consts::PI;
 
-/// The pair of a MODEL.md-format case.
+/// The pair of a pair-format case.
 fn pair(case: &Case) -> &GearPair {
-    case.pair.as_ref().expect("a MODEL.md-format case")
+    case.pair.as_ref().expect("a pair-format case")
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)
 }
 
-/// Table 1 with the MODEL.md §5 defaults, checked against hand-computed numbers:
+/// Table 1 with the docs/model.md §6 defaults, checked against hand-computed numbers:
 /// r1 = 28.75 mm, r2 = 58.75 mm, I = ½·m·r², R = r·cos 20°, T2 = T1·R2/R1 = 50·47/23,
 /// ω1 = 3000 rpm = 100π rad/s, ε = 1.66768, k̄ = k_d(ε−1) + k_s(2−ε) ≈ 2.10122e8 N/m.
 #[test]
@@ -543,7 +543,7 @@ fn bad_inputs_name_the_key_and_the_value_given() {
         (Set(&[r#"case.name="""#]), "case.name", r#""""#),
         (Set(&["mesh.dampingratio=0.1"]), "mesh.dampingratio", "damping_ratio"),
         (Set(&["gears.teeth=3"]), "gears.teeth", "gears.NAME.teeth"),
-        (Set(&["gears.pinion.teeth=3"]), "gears.pinion.teeth", "MODEL.md format ([pinion]"),
+        (Set(&["gears.pinion.teeth=3"]), "gears.pinion.teeth", "pair format ([pinion]"),
         (Set(&["nosuch.teeth=3"]), "[nosuch]", "[pinion]"),
         (Set(&["mesh.damping_ratio"]), "mesh.damping_ratio", "section.key=value"),
         (Set(&["damping_ratio=0.1"]), "damping_ratio=0.1", "section.key=value"),
@@ -841,7 +841,7 @@ fn fourier_fit_keeps_the_mean_of_the_model_it_fits() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The drivetrain format (DRIVETRAIN.md §4), the key table, warnings.
+// The drivetrain format (the README's case-file table), the key table, warnings.
 
 const CASE_FILES: &[(&str, &str)] = &[
     ("cases/paper.toml", include_str!("../../cases/paper.toml")),
@@ -942,7 +942,7 @@ fn case_runs_report_their_wall_times() {
     }
 }
 
-/// For the MODEL.md format, `Case::simulation` is exactly `Simulation::new` of the pair.
+/// For the pair format, `Case::simulation` is exactly `Simulation::new` of the pair.
 #[test]
 fn pair_case_simulation_is_the_pair_simulation() {
     let mut file = CaseFile::paper();
@@ -962,7 +962,7 @@ fn pair_case_simulation_is_the_pair_simulation() {
     assert_eq!(a.dte(), b.dte());
     assert_eq!(case.mesh_period(), pair(&case).mesh_period());
     assert_eq!(case.output_samples(), a.len() as u64);
-    // "rest" in the MODEL.md format is the nominal rotation undeflected.
+    // "rest" in the pair format is the nominal rotation undeflected.
     file.set("simulation.initial_state=rest").unwrap();
     assert_eq!(file.resolve().unwrap().start, StartKind::Nominal);
 }
@@ -1207,7 +1207,7 @@ fn set_and_sweeps_address_element_keys() {
     let mut two = case_file("two-stage");
     two.set("shafts.input.stiffness=1e5").unwrap();
     assert_eq!(two.resolve().unwrap().drivetrain.shafts[0].stiffness, 1e5);
-    // MODEL.md-format sweeps keep integer teeth too.
+    // pair-format sweeps keep integer teeth too.
     let mut p = CaseFile::paper();
     p.set_number("pinion.teeth", 24.0).unwrap();
     assert_eq!(p.table()["pinion"]["teeth"], Value::Integer(24));
@@ -1261,15 +1261,12 @@ fn implausible_values_resolve_with_a_warning() {
     assert!(Case::paper().pair_for("x").is_ok());
 }
 
-/// A drivetrain-format case where a MODEL.md-format one is needed: the command says so.
+/// A drivetrain-format case where a pair-format one is needed: the command says so.
 #[test]
 fn pair_commands_refuse_a_drivetrain_case() {
     let c = case_file("two-stage").resolve().unwrap();
     let e = c.pair_for("geardyn paper").unwrap_err().to_string();
-    assert!(
-        e.contains("geardyn paper needs a MODEL.md-format case"),
-        "{e}"
-    );
+    assert!(e.contains("geardyn paper needs a pair-format case"), "{e}");
 }
 
 /// The paper drivetrain with `edit` applied to its text (a replacement, or text appended).
@@ -1306,7 +1303,7 @@ fn bad_drivetrain_inputs_name_the_key() {
         (drivetrain_text(&[("[loads.load]", "[loads.\"a b\"]")]), "loads.\"a b\"", "A–Z, a–z, 0–9, _ and -"),
         // Formats.
         (drivetrain_text(&[("", "\n[bearings]\nstiffness = 1e8\n")]), "[bearings]", "drivetrain-format sections ([system], [gears.pinion]"),
-        (drivetrain_text(&[("", "\n[mesh]\nbacklash = 1e-5\n")]), "MODEL.md-format sections ([mesh])", "write it in one format"),
+        (drivetrain_text(&[("", "\n[mesh]\nbacklash = 1e-5\n")]), "pair-format sections ([mesh])", "write it in one format"),
         (CaseFile::paper().table().to_string() + "[simulation.x]\n", "simulation.x", "unknown key"),
         (PAPER_TOML.replace("[simulation]", "[simulation]\ngrid_mesh = \"mesh\""), "simulation.grid_mesh", "drivetrain-format key"),
         // Senses and topology.
@@ -1361,7 +1358,7 @@ fn bad_drivetrain_inputs_name_the_key() {
         "{e}"
     );
     let e = f.set("pinion.mass=1").unwrap_err().to_string();
-    assert!(e.contains("pinion.mass is a MODEL.md-format key"), "{e}");
+    assert!(e.contains("pinion.mass is a pair-format key"), "{e}");
     let e = f.set("meshes.mesh=1").unwrap_err().to_string();
     assert!(e.contains("meshes.NAME.mesh"), "{e}");
 }
@@ -1438,7 +1435,7 @@ fn key_table_is_consistent() {
             (kind, default) => panic!("{name}: {kind:?} with default {default:?}"),
         }
     }
-    // The pair file's and MODEL.md's shared meaning: the same damping rule in both formats.
+    // The pair file's and docs/model.md's shared meaning: the same damping rule in both formats.
     let a = schema::key_def("mesh", "damping_ratio").unwrap();
     let b = schema::key_def("meshes.m", "damping_ratio").unwrap();
     assert_eq!((a.what, a.kind, a.usual), (b.what, b.kind, b.usual));

@@ -62,7 +62,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         return Ok(());
     }
     let format = match case.format {
-        CaseFormat::Pair => "MODEL.md format",
+        CaseFormat::Pair => "pair format",
         CaseFormat::Drivetrain => "drivetrain format",
     };
     println!(

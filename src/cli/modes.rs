@@ -3,9 +3,9 @@
 //!
 //! `--json` prints `{case, units, modes: [...]}`; each mode has `frequency_hz`, `rigid_body`,
 //! `mesh_energy_fraction`, `dte_participation_m_per_sqrt_kg` and `shape`, an object keyed by
-//! degree of freedom (`x1`, `y1`, `theta1`, `x2`, `y2`, `theta2` for a MODEL.md-format pair;
+//! degree of freedom (`x1`, `y1`, `theta1`, `x2`, `y2`, `theta2` for a pair-format pair;
 //! `x.<gear>`, `y.<gear>`, `theta.<body>` for a drivetrain), mass-normalised; `units` states the
-//! unit of every key. For a pair the mesh quantities are numbers (MODEL.md's outputs), for a
+//! unit of every key. For a pair the mesh quantities are numbers (docs/model.md's outputs), for a
 //! drivetrain objects keyed by mesh name.
 //!
 //! `--campbell FROM:TO` (rpm of the driving body) also writes `campbell.csv` (the crossings of

@@ -141,7 +141,7 @@ fn resolve_compare(path: &std::path::Path) -> Result<Case, CliError> {
     Ok(case)
 }
 
-/// The pair's stiffness model (the command checks for a MODEL.md-format case first).
+/// The pair's stiffness model (the command checks for a pair-format case first).
 fn model_of(case: &Case) -> &StiffnessModel {
     &case.pair.as_ref().expect("checked for a pair").stiffness
 }

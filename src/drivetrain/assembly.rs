@@ -9,7 +9,7 @@
 //! integrator's array size. The angle coordinate of body i is θ_i = ψ_i − r_i(t), its total
 //! angle less the nominal rotation r_i(t) = ratio_i·R(t) of the drivetrain (R: the driving
 //! body's reference, a constant speed or a ramp; see [`Reference`]). For the paper's pair at
-//! constant speed this is MODEL.md's θ_i, and it keeps the coordinates small, so the relative
+//! constant speed this is docs/model.md's θ_i, and it keeps the coordinates small, so the relative
 //! tolerance applies to the vibration and not to the revolutions turned.
 //!
 //! The mechanics itself — forces, the closed-form solution of each body's mass block — is in
@@ -213,13 +213,8 @@ pub(super) struct MeshElement {
     /// Nominal speed and speed ratio of the driver (for its nominal angle).
     pub driver_speed: f64,
     pub driver_ratio: f64,
-    /// Line of action n (in the fixed frame).
-    pub nx: f64,
-    pub ny: f64,
-    pub ra: f64,
-    pub rb: f64,
+    /// State index of the driver's angle.
     pub psi_a: usize,
-    pub psi_b: usize,
     pub law: MeshForceLaw,
     pub stiffness: StiffnessModel,
     pub phase: MeshPhase,
@@ -555,7 +550,10 @@ fn blocks(bodies: &[Body]) -> (Vec<LateralBlock>, Vec<LateralBlock>, Vec<SpinBlo
         match b.lateral {
             Some(l) => {
                 // The right-hand side reads y and θ at x + 1 and x + 2 (`number_bodies`).
-                assert!(l.y == l.x + 1 && b.psi == l.x + 2, "x, y, θ numbered together");
+                assert!(
+                    l.y == l.x + 1 && b.psi == l.x + 2,
+                    "x, y, θ numbered together"
+                );
                 let block = LateralBlock {
                     x: l.x,
                     kx: l.kx,
@@ -755,12 +753,7 @@ fn mesh_element(
         angle_phased: m.phase == MeshPhase::Angle,
         driver_speed: a.speed,
         driver_ratio: a.ratio,
-        nx,
-        ny,
-        ra: m.geometry.pinion.base,
-        rb: m.geometry.gear.base,
         psi_a: a.psi,
-        psi_b: b.psi,
         law: m.law,
         stiffness: m.stiffness.clone(),
         phase: m.phase,

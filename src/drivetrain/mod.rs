@@ -31,7 +31,7 @@ pub use statics::{StartKind, StaticError};
 use crate::dynamics::GearPair;
 
 impl Drivetrain {
-    /// The MODEL.md-format pair as a drivetrain: gears `pinion` and `gear` on their bearings,
+    /// The pair-format pair as a drivetrain: gears `pinion` and `gear` on their bearings,
     /// one mesh `mesh` along the horizontal centre line, a constant-torque motor `motor` on the
     /// pinion and a constant load `load` (the braking torque T2) on the gear.
     pub fn from_pair(pair: &GearPair) -> Drivetrain {
@@ -105,7 +105,7 @@ impl Drivetrain {
 }
 
 impl Assembly {
-    /// The assembly of the MODEL.md-format pair, turning at its nominal input speed.
+    /// The assembly of the pair-format pair, turning at its nominal input speed.
     pub fn of_pair(pair: &GearPair) -> Assembly {
         let reference = Reference {
             speed: pair.input_speed,

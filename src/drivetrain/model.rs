@@ -2,7 +2,7 @@
 //! units and radians (docs/drivetrain.md).
 //!
 //! These are plain data. A case file in either format resolves to a [`Drivetrain`]
-//! ([`crate::case`]); [`Drivetrain::from_pair`] turns the MODEL.md-format pair into one.
+//! ([`crate::case`]); [`Drivetrain::from_pair`] turns the pair-format pair into one.
 //! [`crate::drivetrain::Assembly`] numbers the degrees of freedom and builds the right-hand side,
 //! the linearisation, the static state and the energy from it — the mechanics is written once,
 //! there.
@@ -39,7 +39,7 @@ pub struct Bearing {
 /// A gear body: rotation ψ and, when it has bearings, the lateral motion (x, y) of its centre.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Gear {
-    /// Element name (`[gears.NAME]`; `pinion` / `gear` for a MODEL.md-format case).
+    /// Element name (`[gears.NAME]`; `pinion` / `gear` for a pair-format case).
     pub name: String,
     /// Number of teeth z [-].
     pub teeth: u32,

@@ -3,7 +3,7 @@
 //!
 //! Forces are gathered into the generalised-force vector Q in a fixed order — motors, loads,
 //! meshes, shafts — and each body then solves its own block. A gear with bearings and mass
-//! eccentricity ρ has the symmetric 3×3 block of MODEL.md §2 with the signs its sense s gives:
+//! eccentricity ρ has the symmetric 3×3 block of docs/model.md §2 with the signs its sense s gives:
 //! with F̃x, F̃y the forces on its centre (bearings, weight, meshes, centripetal term
 //! m·ρ·φ̇²·(cos φ, s·sin φ) moved to the right) and Q its torque (less the gravity torque
 //! s·m·g·ρ·cos φ), `I·ψ̈ = Q + ρ(sin φ·F̃x − s·cos φ·F̃y)`, `ẍ = F̃x/m + ρ·sin φ·ψ̈`,
@@ -374,7 +374,13 @@ impl Assembly {
     /// `constant_forces`: the constant ones), motors first; `integral_rate(i, ż)` receives the
     /// rate of each PI integral state i.
     #[inline(always)]
-    fn apply_drives(&self, t: f64, y: &[f64], q: &mut [f64], mut integral_rate: impl FnMut(usize, f64)) {
+    fn apply_drives(
+        &self,
+        t: f64,
+        y: &[f64],
+        q: &mut [f64],
+        mut integral_rate: impl FnMut(usize, f64),
+    ) {
         for &k in &self.varying_motors {
             let m = &self.motors[k];
             let (torque, rate) = self.motor_law_torque(m, t, y);

@@ -22,7 +22,7 @@ pub enum StartKind {
     /// Standstill: every displacement and speed zero (a run-up).
     Rest,
     /// Every body at its nominal speed, nothing deflected (all coordinates and their rates
-    /// zero): MODEL.md's `initial_state = "rest"`.
+    /// zero): docs/model.md's `initial_state = "rest"`.
     Nominal,
 }
 

@@ -1,4 +1,4 @@
-//! The MODEL.md-format gear pair: its resolved parameters ([`pair`]) and derived quantities.
+//! The pair-format gear pair: its resolved parameters ([`pair`]) and derived quantities.
 //!
 //! The mechanics of the pair is not written here: a pair is one drivetrain among many
 //! ([`crate::drivetrain::Drivetrain::from_pair`]), and its right-hand side, linearisation,

@@ -66,7 +66,7 @@ pub struct RunSummary {
     pub mesh_force: SignalStats,
     /// Dynamic factor max(F_m)/(T1/R1) [-].
     pub dynamic_factor: f64,
-    /// Bearing forces [N] (MODEL.md-format pair).
+    /// Bearing forces [N] (pair-format pair).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bearing_force: Option<BearingForceStats>,
     /// Located crossings of |δ| = b0 over the whole run, transient included (the kept
@@ -74,7 +74,7 @@ pub struct RunSummary {
     pub located_crossings: usize,
     /// Kept window.
     pub window: Window,
-    /// Derived quantities (MODEL.md-format pair).
+    /// Derived quantities (pair-format pair).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub derived: Option<DerivedQuantities>,
     /// Per-mesh and per-body statistics (`meshes.<mesh>`, `bodies.<body>`; drivetrain format).

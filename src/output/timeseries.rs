@@ -3,7 +3,7 @@
 //!
 //! The columns are a list of [`Column`]s, each naming one quantity of one element.
 //!
-//! A MODEL.md-format case keeps its columns ([`Columns::pair`]): `t` [s], `dte` [m],
+//! A pair-format case keeps its columns ([`Columns::pair`]): `t` [s], `dte` [m],
 //! `dte_rate` [m/s], the 12 states (`x1` [m], `y1` [m], `theta1` [rad], `x2`, `y2`, `theta2`,
 //! `vx1` [m/s], `vy1`, `omega_t1` [rad/s], `vx2`, `vy2`, `omega_t2`), `mesh_force` [N],
 //! `mesh_stiffness` [N/m], `contact` (+1 drive flank, 0 separated, −1 back flank), and the
@@ -82,7 +82,7 @@ impl Columns {
         });
     }
 
-    /// The MODEL.md-format columns of the pair.
+    /// The pair-format columns of the pair.
     pub fn pair() -> Columns {
         let mut c = Columns(Vec::new());
         c.push("t", Quantity::Time);

@@ -454,11 +454,11 @@ pub fn run_case(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<C
     file.resolve()
 }
 
-/// The pair of a study case (`geardyn paper` checks that its base is a MODEL.md-format case).
+/// The pair of a study case (`geardyn paper` checks that its base is a pair-format case).
 fn pair_of(case: &Case) -> &crate::dynamics::GearPair {
     case.pair
         .as_ref()
-        .expect("the paper study runs a MODEL.md-format case")
+        .expect("the paper study runs a pair-format case")
 }
 
 /// Window length [s] and revolutions of `family` under `policy`.
