@@ -509,7 +509,11 @@ fn solve_lateral<const GENERAL: bool>(
     let mut fx = at(q, x) - b.cx * at(rates, x) - b.kx * at(y, x);
     let mut fy = at(q, yi) - b.weight - b.cy * at(rates, yi) - b.ky * at(y, yi);
     let torque = at(q, psi);
-    let accel_ref = nominal.acceleration(b.ratio);
+    let accel_ref = if nominal.ramped {
+        nominal.acceleration(b.ratio)
+    } else {
+        0.0
+    };
     let (ax, ay, psidd) = if GENERAL && b.eccentric {
         let phi = nominal.angle(b.ratio, b.speed) + at(y, psi) + b.beta;
         let (sp, cp) = phi.sin_cos();
