@@ -18,6 +18,9 @@ pub mod model;
 pub mod rhs;
 pub mod statics;
 
+#[cfg(test)]
+mod tests;
+
 pub use assembly::{Assembly, AssemblyError, MeshMode, MeshState, Modes, MAX_MESHES, MAX_STATES};
 pub use drive::Reference;
 pub use linear::{LinearSystem, NaturalMode};
