@@ -14,7 +14,11 @@
 //!
 //! The mechanics itself — forces, the closed-form solution of each body's mass block — is in
 //! [`super::rhs`]; the linearisation in [`super::linear`], the static state in
-//! [`super::statics`], the energy in [`super::energy`]. All read the elements built here.
+//! [`super::statics`], the energy in [`super::energy`]. All read the elements built here. The
+//! bodies are kept twice: as `Body` (every property, for the linearisation, the statics, the
+//! energy and the output) and in the form the right-hand side solves them (`LateralBlock` for
+//! a gear with bearings, split into plain and other gears, `SpinBlock` for a body that only
+//! turns), with every constant precomputed in the association order the equations use.
 
 use super::drive::Reference;
 use super::kinematics::{Kinematics, TopologyError};

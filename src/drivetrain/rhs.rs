@@ -2,14 +2,34 @@
 //! solved in closed form (docs/drivetrain.md §1–2, docs/model.md §2).
 //!
 //! Forces are gathered into the generalised-force vector Q in a fixed order — motors, loads,
-//! meshes, shafts — and each body then solves its own block. A gear with bearings and mass
+//! meshes, shafts; the constant motor and load torques are summed once, when the assembly is
+//! built, and Q starts from them — and each body then solves its own block. A gear with bearings and mass
 //! eccentricity ρ has the symmetric 3×3 block of MODEL.md §2 with the signs its sense s gives:
 //! with F̃x, F̃y the forces on its centre (bearings, weight, meshes, centripetal term
 //! m·ρ·φ̇²·(cos φ, s·sin φ) moved to the right) and Q its torque (less the gravity torque
 //! s·m·g·ρ·cos φ), `I·ψ̈ = Q + ρ(sin φ·F̃x − s·cos φ·F̃y)`, `ẍ = F̃x/m + ρ·sin φ·ψ̈`,
 //! `ÿ = F̃y/m − s·ρ·cos φ·ψ̈` (I about the mass centre). A gear without bearings turns about its
-//! fixed centre, `(I + mρ²)·ψ̈ = Q − s·m·g·ρ·cos φ`; a rotor `I·ψ̈ = Q`. Nothing is allocated;
-//! the element lists are concrete types, so the loops are monomorphised and branch-light.
+//! fixed centre, `(I + mρ²)·ψ̈ = Q − s·m·g·ρ·cos φ`; a rotor `I·ψ̈ = Q`.
+//!
+//! # The hot path
+//! Nothing is allocated, and the equations above are written once, in `solve_lateral`,
+//! `solve_spin` and the mesh methods; what is specialised is only what they are compiled for:
+//! * plain gears (with bearings, ρ = 0, not prescribed) are kept apart from the other gears with
+//!   bearings and solved by `solve_lateral::<false>`, which checks no flag; eccentric or
+//!   prescribed gears go through `solve_lateral::<true>`;
+//! * one flag, `extras`, tells whether there is anything besides meshes and plain gears (other
+//!   bodies, shafts, speed-dependent motors or loads), so a pair-like drivetrain skips those
+//!   loops with one test;
+//! * a mesh's stiffness and damping are read from its mode for piecewise-constant models (the
+//!   damping is set with the segment, `MeshElement::mode`); other models evaluate them out of
+//!   line;
+//! * the element loops run over counts (`count`): the assembly's lengths, or constants in
+//!   [`Unrolled`], which the simulation uses for a one-mesh, two-plain-gear drivetrain (the
+//!   paper's pair) so that its loops are unrolled.
+//!
+//! Element indices are read without bounds checks (`at`, `add`, `set`, `split`): they
+//! were numbered below n_states by [`Assembly::new`], and the state arrays have the integrator's
+//! size N ≥ n_states.
 
 use super::assembly::{Assembly, LateralBlock, MeshElement, MeshMode, MeshState, Modes, SpinBlock};
 use super::drive::pi_torque;
