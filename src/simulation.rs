@@ -266,9 +266,16 @@ impl Simulation {
             "start state of the wrong length"
         );
         let a = &self.assembly;
-        // One mesh between two concentric gears on bearings and nothing else (the paper's pair,
-        // 12 states): the same right-hand side with its element loops unrolled.
-        if let Some(pair) = Unrolled::<1, 2>::new(a) {
+        // One mesh between two gears on bearings and nothing else (the paper's pair, 12 states;
+        // concentric, one or both gears eccentric): the same right-hand side with its element
+        // loops unrolled.
+        if let Some(pair) = Unrolled::<1, 2, 0>::new(a) {
+            return self.run_sized::<12, _, K>(&pair, start, options, sink);
+        }
+        if let Some(pair) = Unrolled::<1, 1, 1>::new(a) {
+            return self.run_sized::<12, _, K>(&pair, start, options, sink);
+        }
+        if let Some(pair) = Unrolled::<1, 0, 2>::new(a) {
             return self.run_sized::<12, _, K>(&pair, start, options, sink);
         }
         match self.n_states() {

@@ -286,8 +286,8 @@ pub struct Assembly {
     pub(super) lateral: Vec<LateralBlock>,
     /// …and bodies that only turn.
     pub(super) spinning: Vec<SpinBlock>,
-    /// True when the right-hand side has more than meshes and plain gears: varying motors or
-    /// loads, shafts, other bodies (one flag for the hot path to check).
+    /// True when the right-hand side has more than meshes and gears with bearings: varying
+    /// motors or loads, shafts, bodies that only turn (one flag for the hot path to check).
     pub(super) extras: bool,
     /// Generalised forces that do not change: the constant motor and load torques, by
     /// coordinate (the starting value of Q in the right-hand side).
@@ -429,7 +429,6 @@ impl Assembly {
         let extras = !(varying_motors.is_empty()
             && varying_loads.is_empty()
             && shafts.is_empty()
-            && lateral.is_empty()
             && spinning.is_empty());
         Ok(Assembly {
             drivetrain: dt.clone(),

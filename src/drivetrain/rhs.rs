@@ -17,15 +17,15 @@
 //! * plain gears (with bearings, ρ = 0, not prescribed) are kept apart from the other gears with
 //!   bearings and solved by `solve_lateral::<false>`, which checks no flag; eccentric or
 //!   prescribed gears go through `solve_lateral::<true>`;
-//! * one flag, `extras`, tells whether there is anything besides meshes and plain gears (other
-//!   bodies, shafts, speed-dependent motors or loads), so a pair-like drivetrain skips those
-//!   loops with one test;
+//! * one flag, `extras`, tells whether there is anything besides meshes and gears with bearings
+//!   (bodies that only turn, shafts, speed-dependent motors or loads), so a pair-like drivetrain
+//!   skips those loops with one test;
 //! * a mesh's stiffness and damping are read from its mode for piecewise-constant models (the
 //!   damping is set with the segment, `MeshElement::mode`); other models evaluate them out of
 //!   line;
 //! * the element loops run over counts (`count`): the assembly's lengths, or constants in
-//!   [`Unrolled`], which the simulation uses for a one-mesh, two-plain-gear drivetrain (the
-//!   paper's pair) so that its loops are unrolled.
+//!   [`Unrolled`], which the simulation uses for a one-mesh drivetrain of two gears with
+//!   bearings (the paper's pair, concentric or eccentric) so that its loops are unrolled.
 //!
 //! Element indices are read without bounds checks (`at`, `add`, `set`, `split`): they
 //! were numbered below n_states by [`Assembly::new`], and the state arrays have the integrator's
@@ -440,14 +440,21 @@ impl Assembly {
         modes: &Modes,
         dy: &mut [f64; N],
     ) {
-        self.derivatives_counted::<N, DYNAMIC, DYNAMIC, true>(t, y, modes, dy)
+        self.derivatives_counted::<N, DYNAMIC, DYNAMIC, DYNAMIC, true>(t, y, modes, dy)
     }
 
-    /// [`Self::derivatives_into`] over `M` meshes and `P` plain gears ([`DYNAMIC`]: as many as
-    /// the assembly holds; a fixed count is the assembly's, checked by [`Unrolled::new`]).
-    /// `GENERAL` false: the assembly has nothing else (no extras) and no ramp.
+    /// [`Self::derivatives_into`] over `M` meshes, `P` plain gears and `L` other gears with
+    /// bearings ([`DYNAMIC`]: as many as the assembly holds; a fixed count is the assembly's,
+    /// checked by [`Unrolled::new`]). `GENERAL` false: the assembly has nothing else (no
+    /// extras) and no ramp.
     #[inline(always)]
-    fn derivatives_counted<const N: usize, const M: usize, const P: usize, const GENERAL: bool>(
+    fn derivatives_counted<
+        const N: usize,
+        const M: usize,
+        const P: usize,
+        const L: usize,
+        const GENERAL: bool,
+    >(
         &self,
         t: f64,
         y: &[f64; N],
@@ -484,10 +491,12 @@ impl Assembly {
             let b = unsafe { self.plain.get_unchecked(i) };
             solve_lateral::<false>(b, &nominal, y, rates, &q, dq, dv);
         }
+        for i in 0..count::<L>(self.lateral.len()) {
+            // SAFETY: i < count ≤ lateral.len() (see `count`).
+            let b = unsafe { self.lateral.get_unchecked(i) };
+            solve_lateral::<true>(b, &nominal, y, rates, &q, dq, dv);
+        }
         if extras {
-            for b in &self.lateral {
-                solve_lateral::<true>(b, &nominal, y, rates, &q, dq, dv);
-            }
             for b in &self.spinning {
                 solve_spin(b, &nominal, y, rates, &q, dq, dv);
             }
@@ -813,23 +822,26 @@ impl<const N: usize> HybridSystem<N> for Assembly {
 }
 
 /// The assembly as a system whose element counts are fixed at compile time: `MESHES` meshes,
-/// `GEARS` plain gears (with bearings, concentric, free) and nothing else (no other bodies,
+/// `PLAIN` plain gears (with bearings, concentric, free), `OTHER` other gears with bearings
+/// (eccentric or held at a constant speed) and nothing else (no bodies that only turn, no
 /// shafts, speed-dependent motors or loads, no ramp). The right-hand side, the guards and the
 /// mode end are the assembly's own generic code with these counts as constants, so that the
 /// element loops are unrolled; every other method is the assembly's.
 #[derive(Debug, Clone, Copy)]
-pub struct Unrolled<'a, const MESHES: usize, const GEARS: usize> {
+pub struct Unrolled<'a, const MESHES: usize, const PLAIN: usize, const OTHER: usize> {
     assembly: &'a Assembly,
 }
 
-impl<'a, const M: usize, const P: usize> Unrolled<'a, M, P> {
-    /// `assembly` with its counts fixed, if it has exactly `M` meshes and `P` plain gears and
-    /// nothing else.
+impl<'a, const M: usize, const P: usize, const L: usize> Unrolled<'a, M, P, L> {
+    /// `assembly` with its counts fixed, if it has exactly `M` meshes, `P` plain and `L` other
+    /// gears with bearings and nothing else.
     pub fn new(assembly: &'a Assembly) -> Option<Self> {
         let fits = M != DYNAMIC
             && P != DYNAMIC
+            && L != DYNAMIC
             && assembly.meshes.len() == M
             && assembly.plain.len() == P
+            && assembly.lateral.len() == L
             && !assembly.extras
             && !assembly.ramped;
         fits.then_some(Unrolled { assembly })
@@ -841,13 +853,15 @@ impl<'a, const M: usize, const P: usize> Unrolled<'a, M, P> {
     }
 }
 
-impl<const N: usize, const M: usize, const P: usize> HybridSystem<N> for Unrolled<'_, M, P> {
+impl<const N: usize, const M: usize, const P: usize, const L: usize> HybridSystem<N>
+    for Unrolled<'_, M, P, L>
+{
     type Mode = Modes;
 
     #[inline(always)]
     fn derivatives(&self, t: f64, y: &[f64; N], mode: &Modes, dy: &mut [f64; N]) {
         self.assembly
-            .derivatives_counted::<N, M, P, false>(t, y, mode, dy)
+            .derivatives_counted::<N, M, P, L, false>(t, y, mode, dy)
     }
 
     #[inline(always)]

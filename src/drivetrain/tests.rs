@@ -129,40 +129,47 @@ fn the_assembled_pair_is_model_md() {
     }
 }
 
+/// [`Unrolled`] with `P` plain and `L` other gears gives the assembly's derivatives, guards and
+/// mode end, bit for bit, for the pair with `sets`.
+fn check_unrolled<const P: usize, const L: usize>(sets: &[&str]) {
+    let a = Assembly::of_pair(&pair(sets));
+    let u = Unrolled::<1, P, L>::new(&a).expect("the pair unrolls");
+    for (j, y) in states(&a).iter().enumerate() {
+        let t = 3e-5 * j as f64;
+        let modes = a.modes_at(t, y);
+        let (mut dy_a, mut dy_u) = ([0.0; 12], [0.0; 12]);
+        HybridSystem::<12>::derivatives(&a, t, y, &modes, &mut dy_a);
+        u.derivatives(t, y, &modes, &mut dy_u);
+        assert_eq!(dy_a.map(f64::to_bits), dy_u.map(f64::to_bits), "{sets:?} {j}");
+        let (mut g_a, mut g_u) = ([0.0; MAX_GUARDS], [0.0; MAX_GUARDS]);
+        let n = HybridSystem::<12>::guards(&a, t, y, &modes, &mut g_a);
+        assert_eq!(n, u.guards(t, y, &modes, &mut g_u));
+        assert_eq!(g_a[..n], g_u[..n]);
+        assert_eq!(
+            HybridSystem::<12>::mode_end_time(&a, &modes).to_bits(),
+            HybridSystem::<12>::mode_end_time(&u, &modes).to_bits()
+        );
+    }
+}
+
 #[test]
 fn unrolled_is_the_assembly_bit_for_bit() {
-    for sets in [
-        &[][..],
-        &["mesh.phase=angle"][..],
-        &["mesh.model=fourier", "mesh.fourier_fit_harmonics=4"][..],
-        &["mesh.model=constant", "load.input_torque=0.5"][..],
-    ] {
-        let a = Assembly::of_pair(&pair(sets));
-        let u = Unrolled::<1, 2>::new(&a).expect("the pair unrolls");
-        for (j, y) in states(&a).iter().enumerate() {
-            let t = 3e-5 * j as f64;
-            let modes = a.modes_at(t, y);
-            let (mut dy_a, mut dy_u) = ([0.0; 12], [0.0; 12]);
-            HybridSystem::<12>::derivatives(&a, t, y, &modes, &mut dy_a);
-            u.derivatives(t, y, &modes, &mut dy_u);
-            assert_eq!(dy_a.map(f64::to_bits), dy_u.map(f64::to_bits), "{sets:?} {j}");
-            let (mut g_a, mut g_u) = ([0.0; MAX_GUARDS], [0.0; MAX_GUARDS]);
-            let n = HybridSystem::<12>::guards(&a, t, y, &modes, &mut g_a);
-            assert_eq!(n, u.guards(t, y, &modes, &mut g_u));
-            assert_eq!(g_a[..n], g_u[..n]);
-            assert_eq!(
-                HybridSystem::<12>::mode_end_time(&a, &modes).to_bits(),
-                HybridSystem::<12>::mode_end_time(&u, &modes).to_bits()
-            );
-        }
-    }
+    check_unrolled::<2, 0>(&[]);
+    check_unrolled::<2, 0>(&["mesh.phase=angle"]);
+    check_unrolled::<2, 0>(&["mesh.model=fourier", "mesh.fourier_fit_harmonics=4"]);
+    check_unrolled::<2, 0>(&["mesh.model=constant", "load.input_torque=0.5"]);
+    check_unrolled::<1, 1>(&["pinion.eccentricity=1e-3", "mesh.phase=angle"]);
+    check_unrolled::<1, 1>(&["gear.eccentricity=3e-3", "gear.eccentricity_phase_deg=60"]);
+    check_unrolled::<0, 2>(&["pinion.eccentricity=1e-3", "gear.eccentricity=3e-3"]);
 }
 
 #[test]
 fn only_the_pair_shape_unrolls() {
     let plain = Assembly::of_pair(&pair(&[]));
-    assert!(Unrolled::<1, 2>::new(&plain).is_some());
-    assert!(Unrolled::<2, 2>::new(&plain).is_none());
+    assert!(Unrolled::<1, 2, 0>::new(&plain).is_some());
+    assert!(Unrolled::<2, 2, 0>::new(&plain).is_none());
+    assert!(Unrolled::<1, 1, 1>::new(&plain).is_none());
     let eccentric = Assembly::of_pair(&pair(&["gear.eccentricity=1e-3"]));
-    assert!(Unrolled::<1, 2>::new(&eccentric).is_none());
+    assert!(Unrolled::<1, 2, 0>::new(&eccentric).is_none());
+    assert!(Unrolled::<1, 1, 1>::new(&eccentric).is_some());
 }
