@@ -14,7 +14,11 @@
 //!
 //! The mechanics itself — forces, the closed-form solution of each body's mass block — is in
 //! [`super::rhs`]; the linearisation in [`super::linear`], the static state in
-//! [`super::statics`], the energy in [`super::energy`]. All read the elements built here.
+//! [`super::statics`], the energy in [`super::energy`]. All read the elements built here. The
+//! bodies are kept twice: as `Body` (every property, for the linearisation, the statics, the
+//! energy and the output) and in the form the right-hand side solves them (`LateralBlock` for
+//! a gear with bearings, split into plain and other gears, `SpinBlock` for a body that only
+//! turns), with every constant precomputed in the association order the equations use.
 
 use super::drive::Reference;
 use super::kinematics::{Kinematics, TopologyError};
@@ -277,8 +281,8 @@ pub struct Assembly {
     pub(super) lateral: Vec<LateralBlock>,
     /// …and bodies that only turn.
     pub(super) spinning: Vec<SpinBlock>,
-    /// True when the right-hand side has more than meshes and plain gears: varying motors or
-    /// loads, shafts, other bodies (one flag for the hot path to check).
+    /// True when the right-hand side has more than meshes and gears with bearings: varying
+    /// motors or loads, shafts, bodies that only turn (one flag for the hot path to check).
     pub(super) extras: bool,
     /// Generalised forces that do not change: the constant motor and load torques, by
     /// coordinate (the starting value of Q in the right-hand side).
@@ -420,7 +424,6 @@ impl Assembly {
         let extras = !(varying_motors.is_empty()
             && varying_loads.is_empty()
             && shafts.is_empty()
-            && lateral.is_empty()
             && spinning.is_empty());
         Ok(Assembly {
             drivetrain: dt.clone(),
