@@ -23,18 +23,9 @@ pub enum BodyRef {
     Rotor(usize),
 }
 
-/// Linear bearing of a gear centre: a spring–damper along x and along y.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Bearing {
-    /// Stiffness along x [N/m].
-    pub stiffness_x: f64,
-    /// Stiffness along y [N/m].
-    pub stiffness_y: f64,
-    /// Damping along x [N·s/m].
-    pub damping_x: f64,
-    /// Damping along y [N·s/m].
-    pub damping_y: f64,
-}
+/// Linear bearing of a gear centre: a spring–damper along x and along y (the pair format's
+/// bearing type, shared).
+pub use crate::dynamics::Bearing;
 
 /// A gear body: rotation ψ and, when it has bearings, the lateral motion (x, y) of its centre.
 #[derive(Debug, Clone, PartialEq, Serialize)]
