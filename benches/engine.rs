@@ -9,7 +9,10 @@
 //!   bound) inside one double-tooth segment; divide by 1000 for one step, by 6000 per stage;
 //! * `step/rk4_fixed_1000` — the same with RK4 (4 RHS calls per step);
 //! * `run/paper_default` — the whole paper case (0.02 s + 0.08 s, rtol 1e-8, atol 1e-12), with a
-//!   statistics-only sink.
+//!   statistics-only sink;
+//! * `run/two_stage_default` — the whole `cases/two-stage.toml` (motor rotor, three shafts, two
+//!   lateral meshes, a load: 29 states with the PI integral; 0.05 s + 0.1 s), the same sink. `bench/run` divides both
+//!   by their simulated time to compare the cost per simulated second.
 //!
 //!     cargo bench --features bench --bench engine
 mod common;
@@ -105,6 +108,17 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let mut sink = common::DteStats::default();
             black_box(sim.run(&mut sink).unwrap().statistics.accepted_steps)
+        })
+    });
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/two-stage.toml");
+    let two = geardyn::case::CaseFile::read(&path)
+        .and_then(|f| f.resolve())
+        .expect("cases/two-stage.toml resolves");
+    let two = two.simulation().expect("the two-stage case assembles");
+    g.bench_function("two_stage_default", |b| {
+        b.iter(|| {
+            let mut sink = common::DteStats::default();
+            black_box(two.run(&mut sink).unwrap().statistics.accepted_steps)
         })
     });
     g.finish();

@@ -181,14 +181,24 @@ impl Simulation {
     /// Static force of the grid mesh k̄·(δ − b0) [N] in the static state (the pair's T1/R1);
     /// NaN when there is no static state.
     pub fn static_mesh_force(&self) -> f64 {
+        self.static_mesh_forces()[self.assembly.drivetrain.grid_mesh]
+    }
+
+    /// Static force k̄·(δ − b0) [N] of every mesh in the static state; NaN when there is none.
+    pub fn static_mesh_forces(&self) -> Vec<f64> {
+        let meshes = &self.assembly.drivetrain.meshes;
         let Ok(y) = self.assembly.static_state() else {
-            return f64::NAN;
+            return vec![f64::NAN; meshes.len()];
         };
-        let k = self.assembly.drivetrain.grid_mesh;
-        let m = &self.assembly.drivetrain.meshes[k];
         let modes = self.assembly.modes_at(0.0, &y);
-        let dte = self.assembly.mesh_state(k, 0.0, &y, &modes.meshes()[k]).dte;
-        m.stiffness.mean() * (dte - m.law.backlash)
+        meshes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let dte = self.assembly.mesh_state(k, 0.0, &y, &modes.meshes()[k]).dte;
+                m.stiffness.mean() * (dte - m.law.backlash)
+            })
+            .collect()
     }
 
     /// Nominal speed of the driving body at t = 0 [rad/s] (the pair's ω1).

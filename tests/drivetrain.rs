@@ -435,3 +435,53 @@ fn assembled_pair_reproduces_the_hand_written_pair_equations() {
         assert!(worst <= tol, "{file}: largest DTE difference {worst:e} m");
     }
 }
+
+/// `cases/paper-pi.toml`: the paper pair with ρ1 = 3 mm at 25 000 rpm, held by a PI drive. Its
+/// response converges to a state that repeats once per pinion revolution (23 mesh periods):
+/// checked here directly on the recorded DTE, sample by sample one revolution apart (the output
+/// grid holds a whole number of samples per revolution). The difference is below 10⁻⁴ of the
+/// DTE's peak-to-peak and shrinks from each revolution to the next (the PI's slow integral mode
+/// still decays in the window: it is a periodic orbit being approached, not a drift), while one
+/// mesh period apart the DTE differs by more than 2 % of its peak-to-peak (4.7 %) — the revolution is
+/// the period, not a multiple of a shorter one. (The fixed-torque pair at this speed has no
+/// periodic state: its rotation drains.)
+#[test]
+fn the_pi_held_eccentric_pair_is_periodic_over_one_pinion_revolution() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/paper-pi.toml");
+    let case = geardyn::case::CaseFile::read(&path)
+        .unwrap()
+        .resolve()
+        .unwrap();
+    let sim = case.simulation().unwrap();
+    let mut rec = Recorder::default();
+    sim.run(&mut rec).unwrap();
+    let per_mesh = case.simulation.samples_per_mesh_period as usize;
+    let rev = 23 * per_mesh;
+    let dte = rec.dte();
+    let p2p = dte.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - dte.iter().cloned().fold(f64::INFINITY, f64::min);
+    // Largest |δ(t + lag) − δ(t)| over the revolution starting at sample `from`.
+    let repeat = |from: usize, lag: usize| {
+        (from..from + rev)
+            .map(|i| (dte[i + lag] - dte[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let revolutions: Vec<f64> = (0..(dte.len() - rev) / rev)
+        .map(|r| repeat(r * rev, rev))
+        .collect();
+    assert!(revolutions.len() >= 5, "{} revolutions", revolutions.len());
+    let last = revolutions[revolutions.len() - 1];
+    assert!(
+        last < 1e-4 * p2p,
+        "after one revolution: {last:e} m, p2p {p2p:e} m"
+    );
+    assert!(
+        revolutions.windows(2).all(|w| w[1] < w[0]),
+        "not converging: {revolutions:?}"
+    );
+    let one_mesh = repeat(dte.len() - 2 * rev, per_mesh);
+    assert!(
+        one_mesh > 0.02 * p2p,
+        "after one mesh period: {one_mesh:e} m, p2p {p2p:e} m"
+    );
+}

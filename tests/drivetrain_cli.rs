@@ -115,3 +115,93 @@ fn bad_drivetrains_exit_with_code_2_and_name_the_key() {
         text(&o.stderr)
     );
 }
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Each mesh's steady-state analysis (`meshes.<mesh>.steady_state`) is computed from that
+/// mesh's own record; for the one-mesh paper pair it must agree with the grid mesh's streamed
+/// analysis (`steady_state`, a separate code path): regime, impacts, dynamic factor, period and
+/// the amplitudes at the mesh orders.
+#[test]
+fn each_mesh_has_its_own_steady_state_analysis() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = geardyn(&[
+        "run",
+        &case("paper-drivetrain"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s = summary(&out);
+    let (grid, mesh) = (&s["steady_state"], &s["meshes"]["mesh"]["steady_state"]);
+    for key in [
+        "regime",
+        "impacts",
+        "drive_impacts",
+        "back_impacts",
+        "separated_fraction",
+    ] {
+        assert_eq!(grid["contact"][key], mesh["contact"][key], "{key}");
+    }
+    let close = |a: &serde_json::Value, b: &serde_json::Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+    };
+    assert!(close(&grid["dynamic_factor"], &mesh["dynamic_factor"]));
+    assert_eq!(
+        grid["period_mesh_periods"].as_u64().map(|p| p as f64),
+        mesh["period_mesh_periods"].as_f64()
+    );
+    let orders = grid["mesh_orders"].as_array().unwrap();
+    assert_eq!(orders.len(), 6);
+    for (g, m) in orders.iter().zip(mesh["mesh_orders"].as_array().unwrap()) {
+        assert!(close(&g["amplitude_m"], &m["amplitude_m"]), "{g} vs {m}");
+    }
+    // In the two-stage reducer each mesh's orders are of its own mesh frequency.
+    let out2 = dir.path().join("two");
+    let o = geardyn(&["run", &case("two-stage"), "--out", out2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s = summary(&out2);
+    for m in ["stage1", "stage2"] {
+        let fm = s["meshes"][m]["mesh_frequency_hz"].as_f64().unwrap();
+        let st = &s["meshes"][m]["steady_state"];
+        let first = &st["mesh_orders"][1];
+        assert_eq!(first["mesh_order"], 1.0);
+        let df = s["steady_state"]["spectrum_resolution_hz"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (first["frequency_hz"].as_f64().unwrap() - fm).abs() <= 0.5 * df + 1e-9,
+            "{m}"
+        );
+    }
+}
+
+/// `run --plots` of a run whose speed changes (the induction run-up) adds the speed and torque
+/// plot and one order map per mesh; a steady run (the paper pair) does not.
+#[test]
+fn a_speed_changing_run_gets_speed_torque_and_order_map_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, expected) in [("runup", true), ("paper", false)] {
+        let out = dir.path().join(name);
+        let o = geardyn(&[
+            "run",
+            &case(name),
+            "--out",
+            out.to_str().unwrap(),
+            "--plots",
+        ]);
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        assert!(out.join("time_history.png").is_file(), "{name}");
+        for f in [
+            "speed_torque.png",
+            "speed_torque.svg",
+            "order_map.stage.png",
+        ] {
+            assert_eq!(out.join(f).is_file(), expected, "{name}: {f}");
+        }
+    }
+}

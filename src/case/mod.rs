@@ -309,6 +309,9 @@ impl CaseFile {
         }
         match target {
             Value::Table(t) => {
+                for other in schema::replaced_by(section_name, name) {
+                    t.remove(*other);
+                }
                 t.insert(name.to_string(), value);
                 Ok(())
             }

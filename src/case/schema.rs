@@ -410,6 +410,30 @@ use Range as R;
 const MM: &str = "(did you mean millimetres?)";
 const DEGREES: &str = "(the key is in degrees, not radians)";
 
+/// Keys that are alternatives: in a table of `section`, the keys of one group replace the keys
+/// of the other. `--set` and sweeps setting a key of one group remove the other group's keys
+/// from that table (setting a diameter-defined shaft's `stiffness` overrides its diameter).
+pub const ALTERNATIVES: &[(&str, &[&str], &[&str])] = &[(
+    "shafts",
+    &["stiffness"],
+    &["diameter", "length", "shear_modulus"],
+)];
+
+/// The keys that setting `key` in a table of `section` replaces (see [`ALTERNATIVES`]).
+pub fn replaced_by(section: &str, key: &str) -> &'static [&'static str] {
+    for (s, a, b) in ALTERNATIVES {
+        if *s == section {
+            if a.contains(&key) {
+                return b;
+            }
+            if b.contains(&key) {
+                return a;
+            }
+        }
+    }
+    &[]
+}
+
 /// The `[mesh] model` / `[meshes.NAME] model` values; the first is the default.
 pub const STIFFNESS_MODELS: &[&str] = &["rectangular", "constant", "energy", "fourier", "table"];
 /// The `[motors.NAME] model` values.

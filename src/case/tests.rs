@@ -1440,3 +1440,28 @@ fn key_table_is_consistent() {
     let b = schema::key_def("meshes.m", "damping_ratio").unwrap();
     assert_eq!((a.what, a.kind, a.usual), (b.what, b.kind, b.usual));
 }
+
+/// A shaft is given either by its stiffness or by diameter, length and shear modulus; `--set`
+/// of one form replaces the other (G·π·d⁴/(32·L) for the derived one).
+#[test]
+fn set_replaces_a_shafts_other_stiffness_form() {
+    let shaft = |f: &CaseFile, name: &str| {
+        let case = f.resolve().unwrap();
+        let dt = &case.drivetrain;
+        dt.shafts.iter().find(|s| s.name == name).unwrap().stiffness
+    };
+    let given = case_file("two-stage");
+    let derived = 80e9 * std::f64::consts::PI * 0.055f64.powi(4) / (32.0 * 0.12);
+    assert!((shaft(&given, "intermediate") / derived - 1.0).abs() < 1e-12);
+    let set = case_with("two-stage", &["shafts.intermediate.stiffness=1e5"]);
+    assert_eq!(shaft(&set, "intermediate"), 1e5);
+    assert_eq!(set.get_f64("shafts.intermediate.stiffness"), Some(1e5));
+    // The other way: a stiffness-given shaft set by diameter needs its length and modulus too.
+    let mut partial = case_with("two-stage", &["shafts.input.diameter=0.04"]);
+    let err = partial.resolve().unwrap_err().to_string();
+    assert!(err.contains("shafts.input.length"), "{err}");
+    partial.set("shafts.input.length=0.25").unwrap();
+    partial.set("shafts.input.shear_modulus=80e9").unwrap();
+    let k = 80e9 * std::f64::consts::PI * 0.04f64.powi(4) / (32.0 * 0.25);
+    assert!((shaft(&partial, "input") / k - 1.0).abs() < 1e-12);
+}

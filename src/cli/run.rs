@@ -8,6 +8,7 @@
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::case::CaseFormat;
+use crate::output::speed_plots::{speed_changes, write_speed_plots};
 use crate::output::stream::{row_slots, write_stream, Format, StreamRecorder, QUEUE};
 use crate::output::timeseries::{self, Columns};
 use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
@@ -201,6 +202,13 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     write_text(&out, "summary.json", (json + "\n").as_bytes())?;
     if args.plots {
         write_run_plots(out.path(), &rec, &analysis)
+            .and_then(|()| {
+                if speed_changes(&sim.assembly, &rec) {
+                    write_speed_plots(out.path(), &sim, &rec)
+                } else {
+                    Ok(())
+                }
+            })
             .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
     }
     finish_out(out)?;

@@ -115,10 +115,14 @@ fn axis(
     log: bool,
 ) -> Result<Axis, CliError> {
     if file.get_f64(key).is_none() {
-        // Distinguish an unknown key (the case error names the allowed ones) from a non-numeric one.
+        // Distinguish an unknown key (the case error names the allowed ones) from a non-numeric
+        // one; a key that is derived here (a diameter-defined shaft's stiffness) is numeric once
+        // set.
         let mut probe = file.clone();
         probe.set_value(key, toml::Value::Float(from))?;
-        return Err(flag(name, key, "is not a numeric key of this case"));
+        if probe.get_f64(key).is_none() {
+            return Err(flag(name, key, "is not a numeric key of this case"));
+        }
     }
     if !(from.is_finite() && to.is_finite()) {
         return Err(flag(

@@ -333,33 +333,7 @@ impl Assembly {
                 limit: MAX_MESHES,
             });
         }
-        let prescribed: Vec<BodyRef> = dt
-            .motors
-            .iter()
-            .filter(|m| matches!(m.law, MotorLaw::ConstantSpeed { .. }))
-            .map(|m| m.on)
-            .collect();
-        let (mut bodies, n_dof) = number_bodies(dt, &kin, &reference, &prescribed);
-        let n_pi = dt
-            .motors
-            .iter()
-            .filter(|m| matches!(m.law, MotorLaw::Pi { .. }))
-            .count();
-        let n_states = 2 * n_dof + n_pi;
-        if n_states > MAX_STATES {
-            return Err(AssemblyError::TooLarge {
-                what: "first-order states",
-                value: n_states,
-                limit: MAX_STATES,
-            });
-        }
-        for b in &mut bodies {
-            b.vpsi = b.psi + n_dof;
-            if let Some(l) = b.lateral.as_mut() {
-                l.vx = l.x + n_dof;
-                l.vy = l.y + n_dof;
-            }
-        }
+        let (bodies, n_dof, n_states) = coordinates(dt, &kin, &reference)?;
         let index = |r: BodyRef| dt.bodies().position(|b| b == r).expect("body exists");
         let meshes = dt
             .meshes
@@ -388,34 +362,7 @@ impl Assembly {
                 damping: s.damping,
             })
             .collect();
-        let mut next_extra = 2 * n_dof;
-        let motors: Vec<MotorElement> = dt
-            .motors
-            .iter()
-            .map(|m| {
-                let integral = matches!(m.law, MotorLaw::Pi { .. }).then(|| {
-                    next_extra += 1;
-                    next_extra - 1
-                });
-                MotorElement {
-                    body: index(m.on),
-                    set_speed: Reference {
-                        speed: m.law.own_speed().unwrap_or(0.0),
-                        ramp: m.ramp,
-                    },
-                    law: m.law.clone(),
-                    integral,
-                }
-            })
-            .collect();
-        let loads: Vec<LoadElement> = dt
-            .loads
-            .iter()
-            .map(|l| LoadElement {
-                body: index(l.on),
-                law: l.law.clone(),
-            })
-            .collect();
+        let (motors, loads) = drive_elements(dt, 2 * n_dof);
         let grid = &dt.meshes[dt.grid_mesh.min(dt.meshes.len().saturating_sub(1))];
         let grid_speed = kin.gear_ratio[grid.driver] * grid_reference_speed(dt, &reference);
         let (plain, lateral, spinning) = blocks(&bodies);
@@ -637,6 +584,78 @@ fn grid_reference_speed(dt: &Drivetrain, reference: &Reference) -> f64 {
     own.or(ramp)
         .or(m.initial_speed.filter(|&w| w > 0.0))
         .unwrap_or(reference.speed)
+}
+
+/// Numbers every coordinate: the bodies' positions (from [`number_bodies`]), then their
+/// velocities, then one PI integral per PI motor. Returns the bodies, the degrees of freedom
+/// and the number of first-order states.
+fn coordinates(
+    dt: &Drivetrain,
+    kin: &Kinematics,
+    reference: &Reference,
+) -> Result<(Vec<Body>, usize, usize), AssemblyError> {
+    let prescribed: Vec<BodyRef> = dt
+        .motors
+        .iter()
+        .filter(|m| matches!(m.law, MotorLaw::ConstantSpeed { .. }))
+        .map(|m| m.on)
+        .collect();
+    let (mut bodies, n_dof) = number_bodies(dt, kin, reference, &prescribed);
+    let n_pi = dt
+        .motors
+        .iter()
+        .filter(|m| matches!(m.law, MotorLaw::Pi { .. }))
+        .count();
+    let n_states = 2 * n_dof + n_pi;
+    if n_states > MAX_STATES {
+        return Err(AssemblyError::TooLarge {
+            what: "first-order states",
+            value: n_states,
+            limit: MAX_STATES,
+        });
+    }
+    for b in &mut bodies {
+        b.vpsi = b.psi + n_dof;
+        if let Some(l) = b.lateral.as_mut() {
+            l.vx = l.x + n_dof;
+            l.vy = l.y + n_dof;
+        }
+    }
+    Ok((bodies, n_dof, n_states))
+}
+
+/// The motor and load elements; PI integrals are numbered from `first_extra` on.
+fn drive_elements(dt: &Drivetrain, first_extra: usize) -> (Vec<MotorElement>, Vec<LoadElement>) {
+    let index = |r: BodyRef| dt.bodies().position(|b| b == r).expect("body exists");
+    let mut next_extra = first_extra;
+    let motors = dt
+        .motors
+        .iter()
+        .map(|m| {
+            let integral = matches!(m.law, MotorLaw::Pi { .. }).then(|| {
+                next_extra += 1;
+                next_extra - 1
+            });
+            MotorElement {
+                body: index(m.on),
+                set_speed: Reference {
+                    speed: m.law.own_speed().unwrap_or(0.0),
+                    ramp: m.ramp,
+                },
+                law: m.law.clone(),
+                integral,
+            }
+        })
+        .collect();
+    let loads = dt
+        .loads
+        .iter()
+        .map(|l| LoadElement {
+            body: index(l.on),
+            law: l.law.clone(),
+        })
+        .collect();
+    (motors, loads)
 }
 
 /// Numbers the coordinates body by body (gears in order, then rotors): x, y, θ for a gear with

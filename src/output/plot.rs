@@ -460,8 +460,19 @@ pub struct Heatmap {
     pub log_x: bool,
     /// Logarithmic y axis.
     pub log_y: bool,
+    /// Lines drawn over the map (white, labelled at their last visible point).
+    pub overlays: Vec<Overlay>,
     /// Image size [px].
     pub size: (u32, u32),
+}
+
+/// A labelled line over a [`Heatmap`], in its data coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Overlay {
+    /// Text at the line's last point inside the map.
+    pub label: String,
+    /// Points of the line.
+    pub points: Vec<(f64, f64)>,
 }
 
 impl Heatmap {
@@ -486,8 +497,17 @@ impl Heatmap {
             value_range: None,
             log_x: false,
             log_y: false,
+            overlays: Vec::new(),
             size: (960, 700),
         }
+    }
+    /// Adds a labelled line over the map.
+    pub fn with_overlay(mut self, label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        self.overlays.push(Overlay {
+            label: label.into(),
+            points,
+        });
+        self
     }
     /// Makes the map categorical with these category names.
     pub fn with_categories<S: Into<String>>(mut self, names: impl IntoIterator<Item = S>) -> Self {
@@ -1627,6 +1647,41 @@ fn viridis(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// `pts` clipped to the box `xr` × `yr`: each segment cut where it leaves the box (segments
+/// wholly outside dropped), so that a line drawn over a map stays inside it.
+fn clip_polyline(pts: &[(f64, f64)], xr: (f64, f64), yr: (f64, f64)) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        // Liang–Barsky on the segment a + s·(b − a), s ∈ [0, 1].
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut s0, mut s1) = (0.0f64, 1.0f64);
+        let mut keep = true;
+        for (p, q) in [
+            (-dx, a.0 - xr.0),
+            (dx, xr.1 - a.0),
+            (-dy, a.1 - yr.0),
+            (dy, yr.1 - a.1),
+        ] {
+            if p == 0.0 {
+                keep &= q >= 0.0;
+            } else if p < 0.0 {
+                s0 = s0.max(q / p);
+            } else {
+                s1 = s1.min(q / p);
+            }
+        }
+        if keep && s0 <= s1 {
+            let at = |s: f64| (a.0 + s * dx, a.1 + s * dy);
+            if out.last() != Some(&at(s0)) {
+                out.push(at(s0));
+            }
+            out.push(at(s1));
+        }
+    }
+    out
+}
+
 /// Cell edges from strictly increasing cell centres (midpoints, ends mirrored).
 fn cell_edges(c: &[f64]) -> Vec<f64> {
     if c.len() == 1 {
@@ -1751,6 +1806,11 @@ impl Render for Heatmap {
             (&self.x_label, &self.y_label),
             false,
         )?;
+        self.draw_overlays(
+            &mut chart,
+            (ex[0], ex[ex.len() - 1]),
+            (ey[0], ey[ey.len() - 1]),
+        )?;
         match &self.categories {
             Some(cats) => {
                 let (_, plot_y) = chart.plotting_area().get_pixel_range();
@@ -1788,6 +1848,42 @@ impl Heatmap {
                 28 + 8 + tick_w + DESC_PX as u32 + 24
             }
         })
+    }
+
+    /// Draws the overlay lines, clipped to the map, each labelled at its last point inside.
+    fn draw_overlays<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        xr: (f64, f64),
+        yr: (f64, f64),
+    ) -> Result<(), PlotError> {
+        let to_chart = |v: f64, log: bool| if log { v.log10() } else { v };
+        for o in &self.overlays {
+            let pts: Vec<(f64, f64)> = o
+                .points
+                .iter()
+                .filter(|(x, y)| !(self.log_x && *x <= 0.0 || self.log_y && *y <= 0.0))
+                .map(|&(x, y)| (to_chart(x, self.log_x), to_chart(y, self.log_y)))
+                .collect();
+            let inside = |p: &(f64, f64)| p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1;
+            let clipped = clip_polyline(&pts, xr, yr);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    clipped.clone(),
+                    WHITE.mix(0.85).stroke_width(2),
+                )))
+                .map_err(render_err)?;
+            if let Some(&(x, y)) = clipped.iter().rev().find(|p| inside(p)) {
+                use plotters::style::text_anchor::{HPos, Pos, VPos};
+                let style = font(LEGEND_PX)
+                    .color(&WHITE)
+                    .pos(Pos::new(HPos::Right, VPos::Top));
+                chart
+                    .draw_series(std::iter::once(Text::new(o.label.clone(), (x, y), style)))
+                    .map_err(render_err)?;
+            }
+        }
+        Ok(())
     }
 
     /// Fills every cell between the chart-coordinate edges `ex`, `ey`.

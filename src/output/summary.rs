@@ -6,6 +6,7 @@ use crate::case::Case;
 use crate::dynamics::DerivedQuantities;
 use crate::integrator::Statistics;
 use crate::simulation::{Recorder, RunEnd, Simulation};
+use crate::sweep::per_mesh::MeshSteadyState;
 use serde::Serialize;
 
 /// Statistics of the four bearing forces [N].
@@ -174,7 +175,15 @@ impl RunSummary {
     }
 
     /// The summary with the steady-state analysis added.
+    /// Each mesh's period is the grid mesh's, counted in that mesh's periods.
     pub fn with_steady_state(mut self, s: crate::sweep::single::RunSteadyState) -> Self {
+        if let Some(e) = self.elements.as_mut() {
+            let p = s.stats.period.period_mesh_periods;
+            for m in e.meshes.values_mut() {
+                let fm = m.mesh_frequency_hz;
+                m.steady_state.set_period(p, s.mesh_frequency_hz, fm);
+            }
+        }
         self.steady_state = Some(s);
         self
     }
@@ -187,8 +196,11 @@ pub struct MeshStats {
     pub dte: SignalStats,
     /// Mesh force F_m [N].
     pub mesh_force: SignalStats,
-    /// Nominal mesh frequency f_m = z_driver·Ω_driver/2π [Hz].
+    /// Nominal mesh frequency f_m = z_driver·Ω_driver/2π [Hz] at the speed that sets the output
+    /// grid (the grid mesh's `mesh_frequency_hz`, scaled by the speed ratio and teeth).
     pub mesh_frequency_hz: f64,
+    /// Regime, dynamic factor, period and spectrum orders of this mesh.
+    pub steady_state: MeshSteadyState,
 }
 
 /// Statistics of one body over the kept window.
@@ -214,17 +226,22 @@ impl ElementStats {
         let a = &sim.assembly;
         let dt = &a.drivetrain;
         let mut meshes = std::collections::BTreeMap::new();
+        let static_forces = sim.static_mesh_forces();
         for (k, m) in dt.meshes.iter().enumerate() {
             let dte: Vec<f64> = rec.samples().map(|s| s.meshes[k].dte).collect();
             let force: Vec<f64> = rec.samples().map(|s| s.meshes[k].force).collect();
-            let driver = &dt.gears[m.driver];
-            let omega = a.kinematics.gear_ratio[m.driver] * a.reference.speed;
+            // z·|ratio| of the driver, relative to the grid mesh's: f_m scales with it.
+            let teeth_ratio = |m: &crate::drivetrain::Mesh| {
+                dt.gears[m.driver].teeth as f64 * a.kinematics.gear_ratio[m.driver].abs()
+            };
+            let fm = sim.mesh_frequency() * teeth_ratio(m) / teeth_ratio(&dt.meshes[dt.grid_mesh]);
             meshes.insert(
                 m.name.clone(),
                 MeshStats {
                     dte: SignalStats::of(&dte)?,
                     mesh_force: SignalStats::of(&force)?,
-                    mesh_frequency_hz: driver.teeth as f64 * omega / std::f64::consts::TAU,
+                    mesh_frequency_hz: fm,
+                    steady_state: MeshSteadyState::of(sim, rec, k, fm, static_forces[k])?,
                 },
             );
         }

@@ -55,6 +55,7 @@
 
 #[cfg(feature = "parquet")]
 mod parquet_tables;
+pub mod per_mesh;
 pub mod single;
 pub mod steady;
 mod table;
@@ -464,35 +465,12 @@ pub fn run(
     let manifest_text =
         serde_json::to_string_pretty(&manifest).expect("manifest serialises") + "\n";
 
-    let mut done: std::collections::BTreeMap<usize, JournalLine> = Default::default();
-    if options.resume && journal_path.exists() {
-        let old = std::fs::read_to_string(&manifest_path).map_err(io_err(&manifest_path))?;
-        let old: Manifest = serde_json::from_str(&old)
-            .map_err(|e| SweepError::Mismatch(format!("{}: {e}", manifest_path.display())))?;
-        // Compare after the same JSON round trip, so float parsing cannot make them differ.
-        let new: Manifest = serde_json::from_str(&manifest_text).expect("manifest parses");
-        if old != new {
-            return Err(SweepError::Mismatch(
-                "the folder holds a different sweep (case, parameters or shard differ); \
-                 use a new --out folder or drop --resume"
-                    .into(),
-            ));
-        }
-        let (lines, valid_len) = read_journal(&journal_path)?;
-        for l in lines {
-            done.insert(l.point, l);
-        }
-        // Cut a line torn by a kill, so that appends start on a fresh line.
-        let f = OpenOptions::new()
-            .write(true)
-            .open(&journal_path)
-            .map_err(io_err(&journal_path))?;
-        f.set_len(valid_len).map_err(io_err(&journal_path))?;
-    } else {
-        crate::output::write_bytes_atomic(&manifest_path, manifest_text.as_bytes())
-            .map_err(io_err(&manifest_path))?;
-        File::create(&journal_path).map_err(io_err(&journal_path))?;
-    }
+    let done = open_journal(
+        &manifest_path,
+        &journal_path,
+        &manifest_text,
+        options.resume,
+    )?;
     // Appended to, not written atomically: listed for the folder's manifest here.
     crate::output::record_written(&journal_path);
 
@@ -572,7 +550,26 @@ pub fn run(
         .iter()
         .flat_map(|t| t.points.iter().map(|p| p.index))
         .collect();
-    let (lines, _) = read_journal(&journal_path)?;
+    finish(
+        dir,
+        &journal_path,
+        &columns,
+        &expected,
+        computed,
+        options.plots,
+    )
+}
+
+/// Writes the tables (and plots) when every point of `expected` is in the journal.
+fn finish(
+    dir: &Path,
+    journal_path: &Path,
+    columns: &table::Columns,
+    expected: &[usize],
+    computed: usize,
+    plots_too: bool,
+) -> Result<Outcome, SweepError> {
+    let (lines, _) = read_journal(journal_path)?;
     let mut all: std::collections::BTreeMap<usize, JournalLine> = Default::default();
     for l in lines {
         all.insert(l.point, l);
@@ -580,8 +577,8 @@ pub fn run(
     let complete = expected.iter().all(|i| all.contains_key(i));
     let failed = all.values().filter(|l| table::row_failed(&l.row)).count();
     if complete {
-        write_outputs(dir, &columns, all.values())?;
-        if options.plots {
+        write_outputs(dir, columns, all.values())?;
+        if plots_too {
             plots(dir).map_err(|e| SweepError::Mismatch(format!("plots: {e}")))?;
         }
     }
@@ -591,6 +588,47 @@ pub fn run(
         failed,
         complete,
     })
+}
+
+/// Starts the journal: with `resume` and an existing journal, checks that the folder holds the
+/// same sweep and returns its complete lines (a torn last line cut); otherwise writes the
+/// manifest and an empty journal.
+fn open_journal(
+    manifest_path: &Path,
+    journal_path: &Path,
+    manifest_text: &str,
+    resume: bool,
+) -> Result<std::collections::BTreeMap<usize, JournalLine>, SweepError> {
+    let mut done: std::collections::BTreeMap<usize, JournalLine> = Default::default();
+    if resume && journal_path.exists() {
+        let old = std::fs::read_to_string(manifest_path).map_err(io_err(manifest_path))?;
+        let old: Manifest = serde_json::from_str(&old)
+            .map_err(|e| SweepError::Mismatch(format!("{}: {e}", manifest_path.display())))?;
+        // Compare after the same JSON round trip, so float parsing cannot make them differ.
+        let new: Manifest = serde_json::from_str(manifest_text).expect("manifest parses");
+        if old != new {
+            return Err(SweepError::Mismatch(
+                "the folder holds a different sweep (case, parameters or shard differ); \
+                 use a new --out folder or drop --resume"
+                    .into(),
+            ));
+        }
+        let (lines, valid_len) = read_journal(journal_path)?;
+        for l in lines {
+            done.insert(l.point, l);
+        }
+        // Cut a line torn by a kill, so that appends start on a fresh line.
+        let f = OpenOptions::new()
+            .write(true)
+            .open(journal_path)
+            .map_err(io_err(journal_path))?;
+        f.set_len(valid_len).map_err(io_err(journal_path))?;
+    } else {
+        crate::output::write_bytes_atomic(manifest_path, manifest_text.as_bytes())
+            .map_err(io_err(manifest_path))?;
+        File::create(journal_path).map_err(io_err(journal_path))?;
+    }
+    Ok(done)
 }
 
 /// Complete journal lines, and the byte length they span.
