@@ -9,23 +9,13 @@
 //! periods of mesh `k` (f the nominal mesh frequencies); it is reported so, rounded when it is
 //! within 10⁻⁹ of a whole number (gear trains have rational ratios, so it often is).
 
+use super::single::OrderAmplitude;
 use crate::analysis::{
     amplitude_spectrum, AnalysisError, ContactCounts, ContactStatistics, Spectrum, Window,
 };
 use crate::mesh::Contact;
 use crate::simulation::{Recorder, Simulation};
 use serde::Serialize;
-
-/// Amplitude of a mesh's DTE at one order of its mesh frequency.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MeshOrder {
-    /// Order of this mesh's frequency [-].
-    pub mesh_order: f64,
-    /// Frequency [Hz].
-    pub frequency_hz: f64,
-    /// Amplitude of the nearest bin [m].
-    pub amplitude_m: f64,
-}
 
 /// A spectral peak of a mesh's DTE.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -57,7 +47,7 @@ pub struct MeshSteadyState {
     /// Driven gear's rotation frequency [Hz].
     pub driven_frequency_hz: f64,
     /// DTE amplitudes at this mesh's orders ½, 1, 3/2, 2, 3, 4.
-    pub mesh_orders: Vec<MeshOrder>,
+    pub mesh_orders: Vec<OrderAmplitude>,
     /// The ten largest local peaks of this mesh's DTE spectrum, largest first.
     pub peaks: Vec<MeshPeak>,
 }
@@ -130,13 +120,13 @@ impl MeshSteadyState {
 }
 
 /// Amplitudes at [`REPORTED_ORDERS`] of `fm` (nearest bin; orders above Nyquist left out).
-fn mesh_orders(spectrum: &Spectrum, fm: f64) -> Vec<MeshOrder> {
+pub fn mesh_orders(spectrum: &Spectrum, fm: f64) -> Vec<OrderAmplitude> {
     let df = spectrum.bin_width();
     REPORTED_ORDERS
         .iter()
         .filter_map(|&o| {
             let k = (o * fm / df).round() as usize;
-            (k < spectrum.amplitude.len()).then(|| MeshOrder {
+            (k < spectrum.amplitude.len()).then(|| OrderAmplitude {
                 mesh_order: o,
                 frequency_hz: spectrum.frequency[k],
                 amplitude_m: spectrum.amplitude[k],

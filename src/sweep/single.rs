@@ -87,17 +87,7 @@ pub fn analyse_run(
     let (za, zb) = sim.grid_mesh_teeth();
     let (f1, f2) = (fm / za as f64, fm / zb as f64);
     let df = spectrum.bin_width();
-    let mesh_orders = [0.5, 1.0, 1.5, 2.0, 3.0, 4.0]
-        .iter()
-        .filter_map(|&o| {
-            let k = (o * fm / df).round() as usize;
-            (k < spectrum.amplitude.len()).then(|| OrderAmplitude {
-                mesh_order: o,
-                frequency_hz: spectrum.frequency[k],
-                amplitude_m: spectrum.amplitude[k],
-            })
-        })
-        .collect();
+    let mesh_orders = super::per_mesh::mesh_orders(&spectrum, fm);
     let peaks = spectrum
         .local_peaks(0.0)
         .into_iter()
