@@ -471,18 +471,28 @@ fn motor_law(r: &mut Resolver<'_>, s: &str, model: &str) -> Result<MotorLaw, Cas
     })
 }
 
-/// `[motors.NAME]`; `rest` when the run starts from standstill.
-fn motor(r: &mut Resolver<'_>, names: &Names, name: &str, rest: bool) -> Result<Motor, CaseError> {
-    let s = format!("motors.{name}");
-    let on = body_reference(r, names, &s, "on")?;
-    let model = r.choice(&s, "model")?;
+/// A motor's or load's body (`on`) and `model`, its other keys checked against that model.
+fn driven_element(
+    r: &mut Resolver<'_>,
+    names: &Names,
+    s: &str,
+) -> Result<(BodyRef, &'static str), CaseError> {
+    let on = body_reference(r, names, s, "on")?;
+    let model = r.choice(s, "model")?;
     let c = Context {
         model,
         fit: false,
         energy: false,
         lateral: false,
     };
-    r.check_unused(&s, &c, &full(&s, "model"))?;
+    r.check_unused(s, &c, &full(s, "model"))?;
+    Ok((on, model))
+}
+
+/// `[motors.NAME]`; `rest` when the run starts from standstill.
+fn motor(r: &mut Resolver<'_>, names: &Names, name: &str, rest: bool) -> Result<Motor, CaseError> {
+    let s = format!("motors.{name}");
+    let (on, model) = driven_element(r, names, &s)?;
     let law = motor_law(r, &s, model)?;
     let ramp = match (r.real(&s, "ramp_to_rpm")?, r.real(&s, "ramp_time")?) {
         (None, None) => None,
@@ -532,15 +542,7 @@ fn motor(r: &mut Resolver<'_>, names: &Names, name: &str, rest: bool) -> Result<
 /// `[loads.NAME]` (a balanced load's torque is set once the ratios are known).
 fn load(r: &mut Resolver<'_>, names: &Names, name: &str) -> Result<Load, CaseError> {
     let s = format!("loads.{name}");
-    let on = body_reference(r, names, &s, "on")?;
-    let model = r.choice(&s, "model")?;
-    let c = Context {
-        model,
-        fit: false,
-        energy: false,
-        lateral: false,
-    };
-    r.check_unused(&s, &c, &full(&s, "model"))?;
+    let (on, model) = driven_element(r, names, &s)?;
     let law = match model {
         "constant" => LoadLaw::Constant {
             torque: r.real_req(&s, "torque")?,
