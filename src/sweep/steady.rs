@@ -135,6 +135,8 @@ pub struct PeriodContext {
     pub atol: f64,
     /// Circular frequency at which the integration error rings, max(2π f_m, √(k̄/m_e)) [rad/s].
     pub noise_circular_frequency: f64,
+    /// The longest period the case can have [grid-mesh periods]; see [`Self::longest_period`].
+    pub longest: u64,
 }
 
 impl PeriodContext {
@@ -150,11 +152,22 @@ impl PeriodContext {
             atol: sim.settings.atol,
             noise_circular_frequency: (std::f64::consts::TAU * sim.mesh_frequency())
                 .max((m.stiffness.mean() / m.law.equivalent_mass).sqrt()),
+            longest: train_period(&sim.assembly),
         }
     }
 
     /// The context of `pair` integrated at tolerances `rtol`, `atol` [m].
     pub fn new(pair: &GearPair, rtol: f64, atol: f64) -> Self {
+        let [z1, z2] = [pair.pinion.teeth, pair.gear.teeth].map(u64::from);
+        let longest = match [
+            pair.pinion.eccentricity != 0.0,
+            pair.gear.eccentricity != 0.0,
+        ] {
+            [true, true] => z1 / gcd(z1, z2) * z2,
+            [true, false] => z1,
+            [false, true] => z2,
+            [false, false] => 1,
+        };
         Self {
             teeth: [pair.pinion.teeth, pair.gear.teeth],
             eccentric: [
@@ -165,19 +178,17 @@ impl PeriodContext {
             atol,
             noise_circular_frequency: (std::f64::consts::TAU * pair.mesh_frequency())
                 .max((pair.stiffness.mean() / pair.mesh.equivalent_mass).sqrt()),
+            longest,
         }
     }
 
-    /// The longest period the pair can have [mesh periods]: z_i for an eccentric gear i,
-    /// lcm(z1, z2) (the hunting-tooth period) when both are, 1 otherwise.
+    /// The longest period the case can have [grid-mesh periods]. For a pair: z_i for an
+    /// eccentric gear i, lcm(z1, z2) (the hunting-tooth period) when both are, 1 otherwise. For
+    /// a drivetrain: the period after which every mesh is back at the same point of its cycle
+    /// and every eccentric gear at the same angle ([`train_period`]); a two-stage reducer whose
+    /// intermediate shaft carries 67 and 19 teeth repeats after 67 first-stage mesh periods.
     pub fn longest_period(&self) -> u64 {
-        let [z1, z2] = self.teeth.map(u64::from);
-        match self.eccentric {
-            [true, true] => z1 / gcd(z1, z2) * z2,
-            [true, false] => z1,
-            [false, true] => z2,
-            [false, false] => 1,
-        }
+        self.longest
     }
 
     /// Length of a `section` period [mesh periods].
@@ -223,6 +234,67 @@ impl PeriodContext {
             tolerance: tol,
         }
     }
+}
+
+/// The period of a drivetrain's kinematics in grid-mesh periods: the least P for which P·f/f_grid
+/// is whole for every mesh frequency f and every eccentric gear's rotation frequency f. The
+/// ratios are ratios of tooth counts, so each is a fraction n/d, found from its value by
+/// continued fractions (d ≤ 10⁶, exact to 10⁻⁹); P is the lcm of the d's, capped at 10⁹
+/// (1 when a ratio is not such a fraction, which a train of gears never gives).
+pub fn train_period(a: &crate::drivetrain::Assembly) -> u64 {
+    let dt = &a.drivetrain;
+    let ratio = |g: usize| a.kinematics.gear_ratio[g].abs();
+    let grid = &dt.meshes[dt.grid_mesh];
+    let f_grid = dt.gears[grid.driver].teeth as f64 * ratio(grid.driver);
+    let meshes = dt
+        .meshes
+        .iter()
+        .map(|m| dt.gears[m.driver].teeth as f64 * ratio(m.driver));
+    let eccentric = (0..dt.gears.len())
+        .filter(|&g| dt.gears[g].eccentricity != 0.0)
+        .map(ratio);
+    let mut p = 1u64;
+    for f in meshes.chain(eccentric) {
+        let Some(d) = denominator(f / f_grid) else {
+            return 1;
+        };
+        p = p / gcd(p, d) * d;
+        if p > 1_000_000_000 {
+            return 1;
+        }
+    }
+    p
+}
+
+/// The denominator of `x` as a fraction with denominator ≤ 10⁶ (continued fractions), if one
+/// matches `x` to 10⁻⁹ relative.
+fn denominator(x: f64) -> Option<u64> {
+    if !(x.is_finite() && x > 0.0) {
+        return None;
+    }
+    let (mut h0, mut h1, mut k0, mut k1) = (0u64, 1u64, 1u64, 0u64);
+    let mut v = x;
+    for _ in 0..64 {
+        let a = v.floor();
+        if a > 1e12 {
+            return None;
+        }
+        let a = a as u64;
+        let (h2, k2) = (a * h1 + h0, a * k1 + k0);
+        if k2 > 1_000_000 {
+            return None;
+        }
+        (h0, h1, k0, k1) = (h1, h2, k1, k2);
+        if ((h1 as f64 / k1 as f64) - x).abs() <= 1e-9 * x {
+            return Some(k1);
+        }
+        let frac = v - a as f64;
+        if frac <= 0.0 {
+            return None;
+        }
+        v = 1.0 / frac;
+    }
+    None
 }
 
 /// Revolutions of the pinion and the gear in one period.

@@ -519,3 +519,34 @@ fn an_unloaded_pair_started_at_rest_never_touches_a_flank_no_contact() {
     assert_eq!(j["regime"], "no_contact");
     assert_eq!(j["separated_fraction"], 1.0);
 }
+
+/// A drivetrain's longest period covers every mesh and every eccentric gear: the two-stage
+/// reducer (21/67, then 19/71 on the intermediate shaft) repeats when the intermediate shaft
+/// has turned once, 67 first-stage mesh periods = 19 second-stage ones; the pair written as a
+/// drivetrain gives the pair's z1, z2 and lcm(z1, z2).
+#[test]
+fn a_drivetrains_period_search_covers_every_mesh_and_eccentric_gear() {
+    use super::steady::PeriodContext;
+    let longest = |name: &str, sets: &[&str]| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        let mut f = crate::case::CaseFile::read(&path).unwrap();
+        for s in sets {
+            f.set(s).unwrap();
+        }
+        let sim = f.resolve().unwrap().simulation().unwrap();
+        PeriodContext::of(&sim).longest_period()
+    };
+    assert_eq!(longest("cases/two-stage.toml", &[]), 67);
+    assert_eq!(
+        longest("cases/two-stage.toml", &["gears.gear2.eccentricity=1e-4"]),
+        67 * 71
+    );
+    let dt = "cases/paper-drivetrain.toml";
+    assert_eq!(longest(dt, &["gears.pinion.eccentricity=0"]), 1);
+    assert_eq!(longest(dt, &["gears.pinion.eccentricity=1e-3"]), 23);
+    let both = [
+        "gears.pinion.eccentricity=1e-3",
+        "gears.gear.eccentricity=1e-3",
+    ];
+    assert_eq!(longest(dt, &both), 23 * 47);
+}
