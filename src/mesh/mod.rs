@@ -7,6 +7,7 @@
 pub mod energy;
 pub mod force;
 mod quadrature;
+pub mod root;
 pub mod stiffness;
 
 pub use energy::{EnergyError, EnergyInput, EnergyModel, EnergyTvms, GearBlank};
