@@ -165,6 +165,15 @@ impl<'a> Resolver<'a> {
         }
     }
 
+    /// Notes a warning about `key` (its full name) that is not a range check (an undercut).
+    pub(super) fn warn(&self, key: String, value: String, message: String) {
+        self.warnings.borrow_mut().push(Warning {
+            key,
+            value,
+            message,
+        });
+    }
+
     /// Notes a warning when `v` is outside the usual range of `section.key`.
     fn check_usual(&self, section: &str, key: &str, v: f64, raw: &Value) {
         let d = def(section, key);

@@ -494,6 +494,16 @@ const PROFILE_SHIFT: KeyDef = real(
 .def(Default::Real(0.0))
 .used(Use::Energy)
 .usual(-1.0, 1.0, "");
+const CUTTER_TIP: KeyDef = real(
+    "cutter_tip_radius_coefficient",
+    "-",
+    R::NON_NEGATIVE,
+    "the tip radius of the generating rack cutter ρ_fP/m [-]",
+)
+.def(Default::Real(crate::mesh::root::DEFAULT_CUTTER_TIP_RADIUS_COEFFICIENT))
+.used(Use::Energy)
+.also("≤ (π/4 − h_f·tan α)·cos α/(1 − sin α) (0.4719 for 20°, h_f = 1.25): the two tip fillets of the cutter must not overlap")
+.usual(0.2, 0.45, "(ISO 53:1998 profile A: 0.38)");
 
 // Tooth geometry: `[geometry]` and `[gears.NAME]`.
 const MODULE: KeyDef = real("module", "m", R::POSITIVE, "the module m [m]")
@@ -824,6 +834,7 @@ pub const KEYS: &[KeyDef] = &[
     POISSON.at("pinion"),
     BORE.at("pinion"),
     PROFILE_SHIFT.at("pinion"),
+    CUTTER_TIP.at("pinion"),
     TEETH.at("gear"),
     MASS.at("gear"),
     INERTIA.at("gear"),
@@ -834,6 +845,7 @@ pub const KEYS: &[KeyDef] = &[
     POISSON.at("gear"),
     BORE.at("gear"),
     PROFILE_SHIFT.at("gear"),
+    CUTTER_TIP.at("gear"),
     // [geometry]
     MODULE.at("geometry"),
     PRESSURE_ANGLE.at("geometry"),
@@ -942,6 +954,7 @@ pub const KEYS: &[KeyDef] = &[
         .at("gears")
         .also("≥ the addendum coefficient; equal on both gears of a mesh"),
     PROFILE_SHIFT.at("gears"),
+    CUTTER_TIP.at("gears"),
     FACE_WIDTH.at("gears"),
     YOUNGS.at("gears"),
     POISSON.at("gears"),

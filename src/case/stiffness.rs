@@ -211,6 +211,7 @@ fn blank(r: &mut Resolver<'_>, section: &str, teeth: u32) -> Result<GearBlank, C
         poissons_ratio: r.real_def(section, "poissons_ratio")?,
         bore_diameter: r.real_req(section, "bore_diameter")?,
         profile_shift: r.real_def(section, "profile_shift")?,
+        cutter_tip_radius_coefficient: r.real_def(section, "cutter_tip_radius_coefficient")?,
     })
 }
 
@@ -246,10 +247,13 @@ pub(super) fn energy_model(
         addendum_coefficient: addendum,
         dedendum_coefficient: dedendum,
     };
-    EnergyModel::new(input).map_err(|error| {
+    let model = EnergyModel::new(input).map_err(|error| {
         let key = match &error {
             EnergyError::OutOfRange { key, .. } => key.clone(),
-            EnergyError::Undercut { gear, .. }
+            EnergyError::CutterTipRadius { gear, .. } => {
+                format!("{gear}.cutter_tip_radius_coefficient")
+            }
+            EnergyError::TooThin { gear, .. }
             | EnergyError::PointedTooth { gear, .. }
             | EnergyError::Interference { gear, .. } => format!("{gear}.profile_shift"),
             EnergyError::BoreTooLarge { gear, .. } => format!("{gear}.bore_diameter"),
@@ -260,7 +264,59 @@ pub(super) fn energy_model(
             context: keys.context.clone(),
             error,
         }
-    })
+    })?;
+    for (i, name) in ["pinion", "gear"].into_iter().enumerate() {
+        if let Some(message) = undercut_warning(&model, i) {
+            let key = keys.case_key(&format!("{name}.profile_shift"));
+            let shown = r.shown(
+                keys.blanks[i],
+                "profile_shift",
+                model.input.blank(i).profile_shift,
+            );
+            let cutter = keys.case_key(&format!("{name}.cutter_tip_radius_coefficient"));
+            r.warn(
+                key.clone(),
+                shown.clone(),
+                format!(
+                    "{}{key} = {shown} {message} (with {cutter} = {})",
+                    keys.context,
+                    num(model.input.blank(i).cutter_tip_radius_coefficient)
+                ),
+            );
+        }
+    }
+    Ok(model)
+}
+
+/// "undercuts the 17-tooth pinion …": the size of gear `i`'s undercut and what it does to the
+/// contact ratio; `None` without undercut.
+fn undercut_warning(model: &EnergyModel, i: usize) -> Option<String> {
+    let (name, tooth) = [("pinion", &model.pinion), ("gear", &model.gear)][i];
+    let u = tooth.profile.undercut?;
+    let mesh = &model.mesh;
+    let mm = |v: f64| format!("{:.4} mm", v * 1e3);
+    let lost = format!(
+        "undercuts the {}-tooth {name} (no undercut from x_min = {:.4}): the cutter's tip fillet removes the involute between the base circle (r_b = {}) and the form radius r_F = {}, a lost involute height of {:.2} µm ({} of roll length)",
+        tooth.teeth,
+        u.minimum_profile_shift,
+        mm(tooth.base_radius),
+        mm(tooth.profile.form_radius),
+        u.lost_height * 1e6,
+        mm(tooth.profile.form_roll_length),
+    );
+    let change = mesh.contact_ratio - mesh.tip_contact_ratio;
+    let effect = if change < 0.0 {
+        format!(
+            "; the mating tip would reach below r_F, so contact starts at r_F: the contact ratio drops from {:.4} to {:.4} ({change:+.4})",
+            mesh.tip_contact_ratio, mesh.contact_ratio
+        )
+    } else {
+        format!(
+            "; the mating tip meets the flank above r_F, so the contact ratio is unchanged (ε = {:.4})",
+            mesh.contact_ratio
+        )
+    };
+    Some(lost + &effect)
 }
 
 /// The stiffness model `model` of the mesh keys in `section`.

@@ -14,22 +14,22 @@
 //! fillet-foundation stiffness k_f of the gear body (Sainsot, Velex & Duverger 2004). Tooth pairs
 //! in contact act in parallel: with two pairs in contact k = k_pair,1 + k_pair,2.
 //!
-//! # Tooth profile (the choice, and its limitation)
+//! # Tooth profile
 //!
-//! The flank is the involute of the base circle. The cantilever starts at the root circle:
+//! The tooth is the one a rack cutter generates ([`super::root`]): the involute of the base circle
+//! down to the form radius r_F, then the trochoid fillet traced by the cutter's tip radius down to
+//! the root circle, with undercut where the fillet cuts into the involute. The cantilever runs
+//! from the fillet's foot on the root circle (half-thickness r_f·sin θ_f) up the fillet and the
+//! involute to the load point: the fillet part of the bending, shear and axial energies is
+//! integrated over the generated fillet, as Ma, Song, Pang & Wen (2014) do with the transition
+//! curve, instead of the straight-sided section (half-thickness r_b·sin α2 from the base circle
+//! down) used before. Contact is only possible on the usable involute: the path of contact starts
+//! no lower than r_F on either gear, so an undercut that removes involute the mating tip would
+//! have used shortens the path (and the contact ratio); a mating tip below r_F of a tooth
+//! without undercut would dig into the fillet (interference, an error).
 //!
-//! * base circle **above** the root circle (r_f < r_b; z < 2(h_f − x)/(1 − cos α), i.e. z ≤ 41
-//!   for a standard 20° tooth with h_f = 1.25): between the root circle and the base circle the
-//!   tooth is a straight-sided (constant-thickness) section of half-thickness h_b = r_b·sin α2,
-//!   as in Liang, Zuo & Pandey (2014) and Ma et al. (2014), on top of Tian's involute integral
-//!   from the base circle to the load point;
-//! * base circle **below** the root circle (r_f ≥ r_b): the involute integral starts at the
-//!   point of the involute on the root circle.
-//!
-//! The trochoidal fillet is not modelled: the root of a small pinion is really thicker than h_b
-//! (so k_b, k_s, k_a are slightly low there), and the involute is taken down to the root circle
-//! for r_f ≥ r_b. Tips are not shortened for profile-shifted pairs (r_a = r + (h_a + x)·m), and
-//! there is no tip relief. The material is in plane stress (E, not E/(1 − ν²), in k_b, k_a, k_f).
+//! Tips are not shortened for profile-shifted pairs (r_a = r + (h_a + x)·m), and there is no tip
+//! relief. The material is in plane stress (E, not E/(1 − ν²), in k_b, k_a, k_f).
 //!
 //! # Units
 //!
@@ -53,6 +53,7 @@
 //!   ratio, tooth thickness, undercut limit).
 
 use super::quadrature::GaussLegendre;
+use super::root::{inv, Generation, ProfileError, ToothProfile};
 use super::stiffness::{StiffnessModel, StiffnessModelError};
 use serde::Serialize;
 use thiserror::Error;
@@ -83,6 +84,9 @@ pub struct GearBlank {
     /// Bore (or rim inner) diameter [m] (`bore_diameter`): the inner radius r_int of the
     /// fillet-foundation formula is half of it.
     pub bore_diameter: f64,
+    /// Tip radius of the rack cutter that generates the tooth, ρ_fP/m [-]
+    /// (`cutter_tip_radius_coefficient`, default 0.38 of ISO 53:1998 profiles A and B).
+    pub cutter_tip_radius_coefficient: f64,
 }
 
 /// Input of the potential-energy model, SI units.
@@ -103,6 +107,11 @@ pub struct EnergyInput {
 }
 
 impl EnergyInput {
+    /// The blank of the pinion (0) or the gear (1).
+    pub fn blank(&self, i: usize) -> &GearBlank {
+        [&self.pinion, &self.gear][i]
+    }
+
     /// A pair with the default addendum (1) and dedendum (1.25) coefficients.
     pub fn new(pinion: GearBlank, gear: GearBlank, module: f64, pressure_angle: f64) -> Self {
         Self {
@@ -129,16 +138,28 @@ pub enum EnergyError {
         /// What is allowed.
         allowed: &'static str,
     },
-    /// The generating rack undercuts the tooth root.
-    #[error("{gear}.profile_shift = {profile_shift} undercuts the {teeth}-tooth {gear}: the minimum without undercut is x_min = h_a − z·sin²α/2 = {minimum:.4}; raise {gear}.profile_shift")]
-    Undercut {
+    /// The cutter's two tip fillets overlap: its tip radius does not fit on its tooth.
+    #[error("{gear}.cutter_tip_radius_coefficient = {value} does not fit the cutter's tip: its two tip fillets would overlap; allowed: 0 ≤ value ≤ (π/4 − h_f·tan α)·cos α/(1 − sin α) = {maximum:.4} (with geometry.dedendum_coefficient and geometry.pressure_angle_deg of this pair)")]
+    CutterTipRadius {
+        /// `pinion` or `gear`.
+        gear: &'static str,
+        /// ρ* given.
+        value: f64,
+        /// The largest ρ* that fits.
+        maximum: f64,
+    },
+    /// The undercut cuts the root section through.
+    #[error("{gear}.profile_shift = {profile_shift} leaves the {teeth}-tooth {gear} no root: the cutter's fillet reaches the tooth's centre line (half-thickness {half_thickness:.3e} m ≤ 0); raise {gear}.profile_shift (x ≥ {minimum:.4} avoids undercut altogether)")]
+    TooThin {
         /// `pinion` or `gear`.
         gear: &'static str,
         /// Number of teeth.
         teeth: u32,
         /// Profile shift given.
         profile_shift: f64,
-        /// x_min [-].
+        /// Smallest half-thickness of the fillet [m].
+        half_thickness: f64,
+        /// x_min of no undercut [-].
         minimum: f64,
     },
     /// The tooth tip is pointed or nearly so.
@@ -166,14 +187,15 @@ pub enum EnergyError {
     /// The contact ratio is outside (1, 2): the model handles one or two pairs in contact.
     #[error("the contact ratio from the geometry is ε = {0:.5}; allowed: 1 < ε < 2 (one or two tooth pairs in contact); change geometry.addendum_coefficient, the profile shifts or the tooth numbers")]
     ContactRatio(f64),
-    /// The path of contact reaches below the start of the usable involute of one gear.
-    #[error("the mating tip reaches the {gear}'s flank at radius {contact_radius:.6e} m, below the start of its involute at {involute_start:.6e} m (interference); raise {gear}.profile_shift or lower geometry.addendum_coefficient")]
+    /// The path of contact reaches below the start of the usable involute (the form circle) of a
+    /// tooth without undercut: the mating tip would dig into its fillet.
+    #[error("the mating tip reaches the {gear}'s flank at radius {contact_radius:.6e} m, below the start of its usable involute (form radius {involute_start:.6e} m, where the cutter's fillet begins): interference; raise {gear}.profile_shift, lower geometry.addendum_coefficient or lower {gear}.cutter_tip_radius_coefficient")]
     Interference {
         /// `pinion` or `gear` (the gear whose flank is interfered with).
         gear: &'static str,
         /// Lowest contact radius on that gear [m].
         contact_radius: f64,
-        /// max(base radius, root radius) [m].
+        /// Form radius r_F [m].
         involute_start: f64,
     },
 }
@@ -198,8 +220,10 @@ pub struct ToothGeometry {
     pub base_half_angle: f64,
     /// Tip tooth thickness s_a = 2r_a[(π/2 + 2x·tan α)/z + inv α − inv α_a] [m].
     pub tip_thickness: f64,
-    /// Half-thickness of the cantilever where it leaves the root circle [m].
+    /// Half-thickness of the cantilever where it leaves the root circle, r_f·sin θ_f [m].
     pub root_half_thickness: f64,
+    /// The generated profile: involute, fillet, form radius, undercut.
+    pub profile: ToothProfile,
     /// Face width L [m].
     pub face_width: f64,
     /// Young's modulus E [Pa].
@@ -219,12 +243,17 @@ pub struct MeshGeometry {
     pub base_pitch: f64,
     /// Length N1N2 = a'·sin α' of the line of action between the base-circle tangent points [m].
     pub line_of_action: f64,
-    /// Start of contact A (gear tip), as the pinion's roll length N1A = N1N2 − √(r_a2² − r_b2²) [m].
+    /// Start of contact A, as the pinion's roll length: the gear's tip, N1N2 − √(r_a2² − r_b2²), or
+    /// the pinion's form point if the undercut removed the involute below it [m].
     pub start_of_contact: f64,
-    /// End of contact E (pinion tip), N1E = √(r_a1² − r_b1²) [m].
+    /// End of contact E: the pinion's tip, N1E = √(r_a1² − r_b1²), or the gear's form point [m].
     pub end_of_contact: f64,
-    /// Contact ratio ε = (N1E − N1A)/p_b [-].
+    /// Contact ratio ε = (N1E − N1A)/p_b [-], with N1A and N1E limited to the usable involute of
+    /// both gears.
     pub contact_ratio: f64,
+    /// Contact ratio from the tip circles alone, as if both involutes reached the base circles
+    /// [-]; larger than `contact_ratio` when an undercut removes involute the path would use.
+    pub tip_contact_ratio: f64,
 }
 
 /// Stiffness components of one tooth [N/m].
@@ -345,11 +374,6 @@ pub struct EnergyModel {
     gl: GaussLegendre,
 }
 
-/// Involute function inv φ = tan φ − φ.
-fn inv(phi: f64) -> f64 {
-    phi.tan() - phi
-}
-
 /// Solves inv φ = target for φ ∈ (0, π/2) by Newton's method (d inv/dφ = tan² φ).
 fn inv_inverse(target: f64, guess: f64) -> f64 {
     let mut phi = guess;
@@ -407,32 +431,42 @@ impl ToothGeometry {
             "> 0 m (the fillet-foundation formula of Sainsot et al. needs the bore)",
         )?;
 
-        let (m, alpha, ha, hf) = (
-            inp.module,
-            inp.pressure_angle,
-            inp.addendum_coefficient,
-            inp.dedendum_coefficient,
-        );
-        let z = b.teeth as f64;
+        let rs = b.cutter_tip_radius_coefficient;
+        check(
+            key("cutter_tip_radius_coefficient"),
+            rs,
+            rs >= 0.0,
+            "≥ 0 (the cutter's tip radius ρ_fP/m; 0 is a sharp tip)",
+        )?;
+        let (m, alpha, ha) = (inp.module, inp.pressure_angle, inp.addendum_coefficient);
         let x = b.profile_shift;
-        // Undercut: the rack's straight flank (addendum h_a·m above its datum line) must not
-        // cut below the base-circle tangent point, z·sin²α/2 ≥ h_a − x (e.g. z_min = 17 at 20°).
-        let x_min = ha - z * alpha.sin().powi(2) / 2.0;
-        if x < x_min - 1e-12 {
-            return Err(EnergyError::Undercut {
+        let generation = Generation {
+            teeth: b.teeth,
+            module: m,
+            pressure_angle: alpha,
+            dedendum_coefficient: inp.dedendum_coefficient,
+            tip_radius_coefficient: rs,
+            profile_shift: x,
+        };
+        let profile = ToothProfile::new(&generation).map_err(|e| match e {
+            ProfileError::TipRadiusTooLarge { maximum } => EnergyError::CutterTipRadius {
+                gear: name,
+                value: rs,
+                maximum,
+            },
+            ProfileError::TooThin { half_thickness } => EnergyError::TooThin {
                 gear: name,
                 teeth: b.teeth,
                 profile_shift: x,
-                minimum: x_min,
-            });
-        }
-        let pitch_radius = 0.5 * m * z;
-        let base_radius = pitch_radius * alpha.cos();
+                half_thickness,
+                minimum: generation.no_undercut_profile_shift(),
+            },
+        })?;
+        let pitch_radius = profile.pitch_radius;
+        let base_radius = profile.base_radius;
         let tip_radius = pitch_radius + (ha + x) * m;
-        let root_radius = pitch_radius - (hf - x) * m;
-        // Half tooth angle at the reference circle, (π/2 + 2x·tan α)/z.
-        let pitch_half_angle = (std::f64::consts::FRAC_PI_2 + 2.0 * x * alpha.tan()) / z;
-        let base_half_angle = pitch_half_angle + inv(alpha);
+        let root_radius = profile.root_radius;
+        let base_half_angle = profile.base_half_angle;
         let tip_pressure_angle = (base_radius / tip_radius).acos();
         let tip_thickness = 2.0 * tip_radius * (base_half_angle - inv(tip_pressure_angle));
         let minimum = MIN_TIP_THICKNESS_PER_MODULE * m;
@@ -451,7 +485,7 @@ impl ToothGeometry {
                 root_diameter: 2.0 * root_radius,
             });
         }
-        let mut g = Self {
+        Ok(Self {
             teeth: b.teeth,
             pitch_radius,
             base_radius,
@@ -460,35 +494,23 @@ impl ToothGeometry {
             bore_radius: 0.5 * b.bore_diameter,
             base_half_angle,
             tip_thickness,
-            root_half_thickness: f64::NAN,
+            root_half_thickness: root_radius * profile.root_half_angle.sin(),
+            profile,
             face_width: b.face_width,
             youngs_modulus: b.youngs_modulus,
             poissons_ratio: nu,
-        };
-        g.root_half_thickness = g.half_thickness(g.involute_start_parameter());
-        Ok(g)
+        })
     }
 
-    /// Tian's profile parameter a where the involute part of the cantilever starts: α2 on the
-    /// base circle when r_f < r_b, else α2 − √((r_f/r_b)² − 1) on the root circle.
+    /// Tian's profile parameter a where the usable involute starts (the form radius r_F):
+    /// a_F = α2 − √((r_F/r_b)² − 1).
     fn involute_start_parameter(&self) -> f64 {
-        let (rb, rf) = (self.base_radius, self.root_radius);
-        if rf < rb {
-            self.base_half_angle
-        } else {
-            self.base_half_angle - ((rf / rb).powi(2) - 1.0).sqrt()
-        }
+        self.base_half_angle - self.profile.form_roll_length / self.base_radius
     }
 
-    /// Half-thickness of the involute tooth at profile parameter a: h = r_b[sin a + (α2 − a)cos a]
-    /// (Tian 2004; a = α2 on the base circle, a = −α1 at the load point).
-    fn half_thickness(&self, a: f64) -> f64 {
-        self.base_radius * (a.sin() + (self.base_half_angle - a) * a.cos())
-    }
-
-    /// Radius where the flank's involute is usable from: max(r_b, r_f) [m].
+    /// Radius where the flank's usable involute starts: the form radius r_F [m].
     pub fn involute_start_radius(&self) -> f64 {
-        self.base_radius.max(self.root_radius)
+        self.profile.form_radius
     }
 
     /// Bending, shear, axial-compressive and fillet-foundation stiffness of this tooth with the
@@ -503,16 +525,19 @@ impl ToothGeometry {
     /// 1/k_a = ∫_{−α1}^{a0} (α2 − a)cos a·sin²α1 / (2EL[sin a + (α2 − a)cos a]) da
     /// ```
     ///
-    /// a0 = α2 (base circle) or the root-circle point, see [`Self::involute_start_parameter`].
-    /// For r_f < r_b the straight root section of half-thickness h_b = r_b sin α2 from
-    /// y_f = √(r_f² − h_b²) to y_b = r_b cos α2 (centre-line coordinates) adds, with the moment
-    /// M/F = cos α1·(y_c − y) − h_c·sin α1 (y_c, h_c the load point), I = 2h_b³L/3, A = 2h_bL:
+    /// a0 = a_F, the form radius (see [`Self::involute_start_parameter`]). Below it, the fillet
+    /// (x(γ), y(γ)) of [`ToothProfile::fillet`], γ from π/2 (root circle) to γ_F, adds the beam
+    /// energies of sections of half-thickness h = x(γ) at height y(γ), with the moment
+    /// M/F = cos α1·(y_c − y) − h_c·sin α1 (y_c, h_c the load point), I = 2h³L/3, A = 2hL,
+    /// G = E/(2(1 + ν)):
     ///
     /// ```text
-    /// 1/k_b += ∫ (M/F)²/(EI) dy = [(M/F)(y_f)³ − (M/F)(y_b)³] / (3 cos α1 · E · 2h_b³L/3)
-    /// 1/k_s += 1.2 cos²α1 (y_b − y_f)/(G·2h_bL), G = E/(2(1 + ν))
-    /// 1/k_a += sin²α1 (y_b − y_f)/(E·2h_bL)
+    /// 1/k_b += ∫ (M/F)²/(EI) dy   = 3/(2EL) ∫ (M/F)²/h³ dy
+    /// 1/k_s += ∫ 1.2 cos²α1/(GA) dy = 1.2(1 + ν) cos²α1/(EL) ∫ dy/h
+    /// 1/k_a += ∫ sin²α1/(EA) dy   = sin²α1/(2EL) ∫ dy/h
     /// ```
+    ///
+    /// integrated over γ with dy = (dy/dγ)·dγ.
     ///
     /// Fillet foundation (Sainsot, Velex & Duverger 2004, eq. 3 and Table 1):
     ///
@@ -523,8 +548,8 @@ impl ToothGeometry {
     ///
     /// with u_f the distance along the centre line from the root circle to the point where the
     /// line of action of the load crosses the centre line, u_f = r_b/cos α1 − r_f (the line of
-    /// action is tangent to the base circle), S_f = 2h_f the chordal tooth thickness at the root
-    /// circle and θ_f = asin(h_f/r_f) its half angle. (Some authors take u_f to the height of the
+    /// action is tangent to the base circle), θ_f = X_f/r the half angle of the tooth at the root
+    /// circle, where the two fillets touch it, and S_f = 2r_f·sin θ_f its chord. (Some authors take u_f to the height of the
     /// load point instead; the two differ by h_c·tan α1.)
     pub(crate) fn stiffness_at(&self, roll: f64, gl: &GaussLegendre) -> ToothStiffness {
         let (rb, a2) = (self.base_radius, self.base_half_angle);
@@ -549,20 +574,12 @@ impl ToothGeometry {
         let mut inv_a = s1 * s1 * int_sa / (2.0 * e * l);
 
         let rf = self.root_radius;
-        if rf < rb {
-            let hb = rb * a2.sin();
-            let yb = rb * a2.cos();
-            let yf = (rf * rf - hb * hb).sqrt();
-            let yc = rb * (c1 + (a1 + a2) * s1);
-            let hc = rb * ((a1 + a2) * c1 - s1);
-            let mom = |y: f64| c1 * (yc - y) - hc * s1;
-            let len = yb - yf;
-            let i_b = 2.0 * hb.powi(3) * l / 3.0;
-            inv_b += (mom(yf).powi(3) - mom(yb).powi(3)) / (3.0 * c1 * e * i_b);
-            let g = e / (2.0 * (1.0 + nu));
-            inv_s += SHEAR_FACTOR * c1 * c1 * len / (g * 2.0 * hb * l);
-            inv_a += s1 * s1 * len / (e * 2.0 * hb * l);
-        }
+        let yc = rb * (c1 + (a1 + a2) * s1);
+        let hc = rb * ((a1 + a2) * c1 - s1);
+        let (fb, fs) = self.fillet_integrals(yc - hc * s1 / c1, gl);
+        inv_b += 3.0 * c1 * c1 * fb / (2.0 * e * l);
+        inv_s += SHEAR_FACTOR * (1.0 + nu) * c1 * c1 * fs / (e * l);
+        inv_a += s1 * s1 * fs / (2.0 * e * l);
 
         let hr = self.root_half_thickness;
         let sf = 2.0 * hr;
@@ -580,6 +597,25 @@ impl ToothGeometry {
             axial: 1.0 / inv_a,
             fillet: 1.0 / inv_f,
         }
+    }
+}
+
+impl ToothGeometry {
+    /// The fillet's ∫ (y_0 − y)²/h³ dy and ∫ dy/h from the root circle (γ = π/2) to the form
+    /// point (γ_F): M/F = cos α1·(y_0 − y) with y_0 = y_c − h_c·tan α1, where the load's line of
+    /// action crosses the centre line.
+    fn fillet_integrals(&self, y0: f64, gl: &GaussLegendre) -> (f64, f64) {
+        let p = &self.profile;
+        let (a, b) = (p.junction, std::f64::consts::FRAC_PI_2);
+        let bend = gl.integrate(a, b, 8, |g| {
+            let ([h, y], [_, dy]) = p.fillet(g);
+            -(y0 - y).powi(2) / h.powi(3) * dy
+        });
+        let shear = gl.integrate(a, b, 8, |g| {
+            let ([h, _], [_, dy]) = p.fillet(g);
+            -dy / h
+        });
+        (bend, shear)
     }
 }
 
@@ -647,22 +683,29 @@ impl EnergyModel {
         let base_pitch = std::f64::consts::PI * m * alpha.cos();
         let line = centre * op.sin();
         let tip_len = |g: &ToothGeometry| (g.tip_radius.powi(2) - g.base_radius.powi(2)).sqrt();
-        let start = line - tip_len(&gear);
-        let end = tip_len(&pinion);
-        let contact_ratio = (end - start) / base_pitch;
-        if !(contact_ratio > 1.0 && contact_ratio < 2.0) {
-            return Err(EnergyError::ContactRatio(contact_ratio));
-        }
-        // Interference: the lowest contact point on each flank must lie on its involute.
-        for (name, g, roll_len) in [("pinion", &pinion, start), ("gear", &gear, line - end)] {
-            let r = (g.base_radius.powi(2) + roll_len.max(0.0).powi(2)).sqrt();
-            if !(roll_len > 0.0 && r > g.involute_start_radius()) {
+        let tip_start = line - tip_len(&gear);
+        let tip_end = tip_len(&pinion);
+        // Interference: the lowest contact point on each flank must lie on its usable involute.
+        // Below the form radius of an undercut tooth there is no flank to meet (the cutter's tip,
+        // deeper than the mating tip, cleared it): the path of contact is shortened instead.
+        for (name, g, roll_len) in [
+            ("pinion", &pinion, tip_start),
+            ("gear", &gear, line - tip_end),
+        ] {
+            let form = g.profile.form_roll_length;
+            if g.profile.undercut.is_none() && !(roll_len >= form) {
                 return Err(EnergyError::Interference {
                     gear: name,
-                    contact_radius: r,
+                    contact_radius: g.base_radius.hypot(roll_len.max(0.0)),
                     involute_start: g.involute_start_radius(),
                 });
             }
+        }
+        let start = tip_start.max(pinion.profile.form_roll_length);
+        let end = tip_end.min(line - gear.profile.form_roll_length);
+        let contact_ratio = (end - start) / base_pitch;
+        if !(contact_ratio > 1.0 && contact_ratio < 2.0) {
+            return Err(EnergyError::ContactRatio(contact_ratio));
         }
         let l = input.pinion.face_width.min(input.gear.face_width);
         let compliance = |b: &GearBlank| (1.0 - b.poissons_ratio.powi(2)) / b.youngs_modulus;
@@ -680,6 +723,7 @@ impl EnergyModel {
                 start_of_contact: start,
                 end_of_contact: end,
                 contact_ratio,
+                tip_contact_ratio: (tip_end - tip_start) / base_pitch,
             },
             hertz,
             gl: GaussLegendre::new(16),
@@ -782,6 +826,7 @@ mod tests {
             youngs_modulus: 206e9,
             poissons_ratio: 0.3,
             bore_diameter: bore,
+            cutter_tip_radius_coefficient: 0.38,
         }
     }
 
@@ -803,37 +848,143 @@ mod tests {
         (a - b).abs() / b.abs()
     }
 
-    /// Path coordinate of the pitch point (pinion roll length r_b1·tan α).
-    fn pitch_point(m: &EnergyModel) -> f64 {
-        m.pinion.base_radius * m.mesh.operating_pressure_angle.tan() - m.mesh.start_of_contact
+    /// The tooth's beam compliances E·L·(1/k_b, 1/k_s, 1/k_a) with the load at roll angle
+    /// `roll`, computed independently of the model: the profile is the brute-force rack envelope
+    /// of [`super::super::root`]'s tests (the cutter swept through 2000 positions) on radii
+    /// r_f … r_c crowded towards the root, below them the fillet's foot on the root circle (polar
+    /// angle X_f/r, X_f of the tip circle found by offsetting the cutter's lines), each section
+    /// (h, y) = r·(sin ψ, cos ψ), and the beam
+    /// energies ∫M²/(EI) dy, ∫1.2F_b²/(GA) dy, ∫F_a²/(EA) dy by the trapezoidal rule in y. The
+    /// load point and its angle α1 come from the involute's polar form: r_c = r_b·√(1 + t²),
+    /// ψ_c = α2 − (t − atan t), α1 = atan t − ψ_c.
+    fn independent_compliance(t: &ToothGeometry, m: f64, hf: f64, roll: f64) -> [f64; 3] {
+        let n = 300;
+        let (z, x, alpha) = (t.teeth, 0.0, 20f64.to_radians());
+        let g = crate::mesh::root::Generation {
+            teeth: z,
+            module: m,
+            pressure_angle: alpha,
+            dedendum_coefficient: hf,
+            tip_radius_coefficient: 0.38,
+            profile_shift: x,
+        };
+        let r = 0.5 * m * z as f64;
+        let (rb, rf) = (r * alpha.cos(), r - hf * m);
+        let a2 = std::f64::consts::PI / (2.0 * z as f64) + alpha.tan() - alpha;
+        let rc = rb * (1.0 + roll * roll).sqrt();
+        let psi_c = a2 - (roll - roll.atan());
+        let (hc, yc) = (rc * psi_c.sin(), rc * psi_c.cos());
+        let a1 = roll.atan() - psi_c;
+        let (s1, c1) = a1.sin_cos();
+        let radii: Vec<f64> = (1..=n)
+            .map(|k| rf + (rc - rf) * (k as f64 / n as f64).powi(2))
+            .collect();
+        let mut psi = crate::mesh::root::tests::envelope(&g, &radii[..n - 1], 2000);
+        psi.push(psi_c);
+        // The fillet's foot on the root circle: the tip circle's lowest point when its centre
+        // passes over it, at the polar angle X_f/r.
+        let theta_f = crate::mesh::root::tests::tip_centre(&g)[0] / r;
+        let sec: Vec<[f64; 2]> = std::iter::once([rf * theta_f.sin(), rf * theta_f.cos()])
+            .chain(
+                radii
+                    .iter()
+                    .zip(&psi)
+                    .map(|(r, p)| [r * p.sin(), r * p.cos()]),
+            )
+            .collect();
+        let f = |[h, y]: [f64; 2]| {
+            let mom = c1 * (yc - y) - hc * s1;
+            [
+                3.0 * mom * mom / (2.0 * h.powi(3)),
+                1.2 * (1.0 + t.poissons_ratio) * c1 * c1 / h,
+                s1 * s1 / (2.0 * h),
+            ]
+        };
+        // Trapezoidal rule on every point and on every other one, then Richardson's
+        // extrapolation (the error of the rule falls as the square of the spacing).
+        let trapezoid = |pts: &[[f64; 2]]| {
+            let mut out = [0.0; 3];
+            for w in pts.windows(2) {
+                let (f0, f1, dy) = (f(w[0]), f(w[1]), w[1][1] - w[0][1]);
+                for j in 0..3 {
+                    out[j] += 0.5 * (f0[j] + f1[j]) * dy;
+                }
+            }
+            out
+        };
+        let fine = trapezoid(&sec);
+        let coarse: Vec<[f64; 2]> = sec.iter().step_by(2).copied().collect();
+        let coarse = trapezoid(&coarse);
+        [0, 1, 2].map(|j| fine[j] + (fine[j] - coarse[j]) / 3.0)
     }
 
-    /// Hand values computed separately with mpmath (30 digits, adaptive quadrature) from the beam
-    /// form of the energy integrals, 1/k_b = ∫M²/(EI)dy, 1/k_s = ∫1.2F_b²/(GA)dy,
-    /// 1/k_a = ∫F_a²/(EA)dy, with the involute parameterised by its roll angle (not Tian's α),
-    /// the straight root section for the pinion (r_f < r_b), the root-circle start for the gear
-    /// (r_f > r_b), Sainsot's k_f with u_f = y_c − h_c·tan α1 − r_f, and k_h = πEL/(4(1 − ν²)).
-    /// Load at the pitch point (both roll angles tan 20°).
+    /// The model's bending, shear and axial compliances over the generated profile (fillet and
+    /// involute) agree with the independent calculation, for a tooth without undercut whose root
+    /// circle lies below (23 teeth) or above (47) its base circle and for undercut pinions (17 and
+    /// 12 teeth, where the fillet cuts into the involute), with the load low, at the pitch point
+    /// and at the tip.
     #[test]
-    fn components_at_pitch_point_match_hand_calculation() {
+    fn beam_compliances_over_the_generated_profile_match_an_independent_quadrature() {
+        let m3 = |z1: u32| {
+            let mut i = paper_input();
+            i.module = 3e-3;
+            i.pinion.teeth = z1;
+            i.gear.teeth = 38;
+            EnergyModel::new(i).unwrap()
+        };
+        let paper = paper();
+        let (p17, p12) = (m3(17), m3(12));
+        assert!(p17.pinion.profile.undercut.is_some() && p12.pinion.profile.undercut.is_some());
+        for (model, t, module) in [
+            (&paper, &paper.pinion, 2.5e-3),
+            (&paper, &paper.gear, 2.5e-3),
+            (&p17, &p17.pinion, 3e-3),
+            (&p12, &p12.pinion, 3e-3),
+        ] {
+            let rb = t.base_radius;
+            let low = t.profile.form_roll_length / rb + 0.02;
+            let tip = (t.tip_radius.powi(2) / (rb * rb) - 1.0).sqrt();
+            for roll in [low, 20f64.to_radians().tan(), tip] {
+                let k = t.stiffness_at(roll, &model.gl);
+                let el = t.youngs_modulus * t.face_width;
+                let want = independent_compliance(t, module, 1.25, roll);
+                let got = [1.0 / k.bending, 1.0 / k.shear, 1.0 / k.axial].map(|c| c * el);
+                for j in 0..3 {
+                    assert!(
+                        rel(got[j], want[j]) < 1e-5,
+                        "z = {}, roll {roll}: component {j}: {} vs {}",
+                        t.teeth,
+                        got[j],
+                        want[j]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The fillet-foundation formula's inputs come from the generated root: θ_f is where the
+    /// brute-force envelope meets the root circle, and S_f = 2·r_f·sin θ_f.
+    #[test]
+    fn fillet_foundation_sees_the_generated_root_thickness() {
         let m = paper();
-        assert!(m.pinion.root_radius < m.pinion.base_radius);
-        assert!(m.gear.root_radius > m.gear.base_radius);
-        let p = m.pair_at(pitch_point(&m));
-        let hand = [
-            (p.hertz, 3_555_868_607.91),
-            (p.pinion.bending, 5_715_929_979.24),
-            (p.pinion.shear, 1_982_496_277.94),
-            (p.pinion.axial, 74_372_245_593.6),
-            (p.pinion.fillet, 701_701_482.524),
-            (p.gear.bending, 9_353_087_462.03),
-            (p.gear.shear, 2_179_305_240.09),
-            (p.gear.axial, 63_758_709_525.8),
-            (p.gear.fillet, 727_543_563.845),
-            (p.total, 229_616_198.092),
-        ];
-        for (i, (got, want)) in hand.iter().enumerate() {
-            assert!(rel(*got, *want) < 1e-9, "component {i}: {got} vs {want}");
+        for t in [&m.pinion, &m.gear] {
+            let g = crate::mesh::root::Generation {
+                teeth: t.teeth,
+                module: 2.5e-3,
+                pressure_angle: 20f64.to_radians(),
+                dedendum_coefficient: 1.25,
+                tip_radius_coefficient: 0.38,
+                profile_shift: 0.0,
+            };
+            let psi =
+                crate::mesh::root::tests::envelope(&g, &[t.root_radius * (1.0 + 1e-9)], 20000);
+            assert!(
+                (t.root_half_thickness - t.root_radius * psi[0].sin()).abs()
+                    < 1e-3 * t.root_half_thickness,
+                "{} vs {}",
+                t.root_half_thickness,
+                t.root_radius * psi[0].sin()
+            );
         }
     }
 
@@ -902,8 +1053,9 @@ mod tests {
         }
     }
 
-    /// Hand values (mpmath script as above): pinion k_b = 7.59971219763e8 N/m with the load at
-    /// its tip (end of contact) and 2.69009502007e10 N/m at the start of contact (near its root).
+    /// The pinion's k_b falls monotonically as the load climbs from near its root to its tip, and
+    /// the gear's rises as its load descends; the end values agree with the independent
+    /// quadrature above.
     #[test]
     fn bending_stiffness_is_lowest_with_load_at_tip_and_highest_near_root() {
         let m = paper();
@@ -921,8 +1073,13 @@ mod tests {
             assert!(w[1].0 < w[0].0, "pinion k_b must fall as the load climbs");
             assert!(w[1].1 > w[0].1, "gear k_b must rise as the load descends");
         }
-        assert!(rel(kb[n].0, 7.599_712_197_63e8) < 1e-9);
-        assert!(rel(kb[0].0, 2.690_095_020_07e10) < 1e-9);
+        let t = &m.pinion;
+        let el = t.youngs_modulus * t.face_width;
+        for (s, k) in [(path, kb[n].0), (0.0, kb[0].0)] {
+            let roll = (m.mesh.start_of_contact + s) / t.base_radius;
+            let want = el / independent_compliance(t, 2.5e-3, 1.25, roll)[0];
+            assert!(rel(k, want) < 1e-5, "{k} vs {want}");
+        }
     }
 
     #[test]
@@ -963,8 +1120,10 @@ mod tests {
         let c_gamma = c_single * (0.75 * t.contact_ratio + 0.25);
         assert!(rel(c_gamma, 4.2021e8) < 1e-4);
         let ratio = t.mean / c_gamma;
-        // Values this build gives (see the issue note): mean 3.392e8, ratio 0.807.
-        assert!(rel(t.mean, 3.392_397_9e8) < 1e-6, "{}", t.mean);
+        // This build gives a mean of 3.9945e8 N/m, ratio 0.951. (The straight-sided root
+        // section before the generated fillet gave 3.3924e8, ratio 0.807; the change, +17.7 %, is
+        // the root model's alone: README and docs/model.md.)
+        assert!(rel(t.mean, 3.994_466_7e8) < 1e-6, "{}", t.mean);
         assert!((0.5..2.0).contains(&ratio), "ratio {ratio}");
         // The single-pair stiffness is also of the order of c'.
         assert!((0.5..2.0).contains(&(t.single_tooth_mean / c_single)));
@@ -1006,13 +1165,38 @@ mod tests {
             f(&mut inp);
             EnergyModel::new(inp).unwrap_err()
         };
-        // Undercut: z = 12 at 20° needs x ≥ 1 − 12·sin²20°/2 = 0.29813.
-        let e = err(&|i| i.pinion.teeth = 12);
+        // Undercut (z = 12 at 20° needs x ≥ 1 − 12·sin²20°/2 = 0.29813) is no error: the pair
+        // computes, on a shorter path of contact.
+        let mut small = paper_input();
+        small.pinion.teeth = 12;
+        let m = EnergyModel::new(small).unwrap();
+        let u = m.pinion.profile.undercut.unwrap();
+        assert!((u.minimum_profile_shift - 0.298_133_329_4).abs() < 2e-4);
+        assert!(m.mesh.contact_ratio < m.mesh.tip_contact_ratio);
+        // A cutter radius that does not fit, and one below zero.
+        let e = err(&|i| i.gear.cutter_tip_radius_coefficient = 0.5);
         assert!(
-            matches!(e, EnergyError::Undercut { gear: "pinion", minimum, .. } if (minimum - 0.298_133_329_4).abs() < 1e-9),
+            matches!(e, EnergyError::CutterTipRadius { gear: "gear", maximum, .. } if (maximum - 0.4719).abs() < 1e-4),
             "{e}"
         );
-        assert!(e.to_string().contains("pinion.profile_shift"));
+        assert!(e
+            .to_string()
+            .contains("gear.cutter_tip_radius_coefficient = 0.5"));
+        // A tooth cut through by its undercut.
+        let e = err(&|i| {
+            i.pinion.teeth = 8;
+            i.pinion.profile_shift = -1.2;
+            i.pinion.bore_diameter = 0.005;
+        });
+        assert!(
+            matches!(e, EnergyError::TooThin { gear: "pinion", .. }),
+            "{e}"
+        );
+        assert!(e.to_string().contains("pinion.profile_shift = -1.2"));
+        // A mating tip deeper than the cutter's straight flank (h_a = 1.2 > 1.25 − 0.38·(1 − sin α)
+        // = 1.0) meets the fillet of a tooth without undercut.
+        let e = err(&|i| i.addendum_coefficient = 1.2);
+        assert!(matches!(e, EnergyError::Interference { .. }), "{e}");
         // x = 0.5 is fine for z = 12 (s_a = 0.285 m); x = 0.8 leaves s_a = 0.0196 m < 0.2 m.
         let mut ok = paper_input();
         ok.pinion.teeth = 12;
@@ -1069,6 +1253,10 @@ mod tests {
             (
                 &|i: &mut EnergyInput| i.dedendum_coefficient = 0.9,
                 "geometry.dedendum_coefficient",
+            ),
+            (
+                &|i: &mut EnergyInput| i.pinion.cutter_tip_radius_coefficient = -0.1,
+                "pinion.cutter_tip_radius_coefficient",
             ),
         ] {
             let e = err(f);

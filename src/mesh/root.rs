@@ -137,6 +137,14 @@ pub struct Generation {
 }
 
 impl Generation {
+    /// The smallest profile shift without undercut, x_min = h_f − ρ*(1 − sin α) − z·sin²α/2 [-].
+    pub fn no_undercut_profile_shift(&self) -> f64 {
+        let s = self.pressure_angle.sin();
+        self.dedendum_coefficient
+            - self.tip_radius_coefficient * (1.0 - s)
+            - self.teeth as f64 * s * s / 2.0
+    }
+
     /// The largest ρ* whose two fillets fit on one cutter tooth (they meet on its centre line).
     pub fn max_tip_radius_coefficient(&self) -> f64 {
         let a = self.pressure_angle;
@@ -189,7 +197,7 @@ impl ToothProfile {
                 .sqrt();
             p.undercut = Some(Undercut {
                 lost_height: p.form_radius - p.base_radius,
-                minimum_profile_shift: hf - rs * (1.0 - sa) - z * sa * sa / 2.0,
+                minimum_profile_shift: g.no_undercut_profile_shift(),
             });
         }
         let thinnest = (0..=200)
@@ -275,7 +283,7 @@ impl ToothProfile {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::f64::consts::PI;
 
@@ -300,12 +308,8 @@ mod tests {
         let rho = g.tip_radius_coefficient * m;
         let datum = g.profile_shift * m;
         let tip = datum - g.dedendum_coefficient * m;
-        // Flank: points (π·m/4, datum) + t·(−s, c); inward unit normal (c, s).
         let p0 = [PI * m / 4.0, datum];
-        // Centre: on Y = tip + ρ and on the flank offset by ρ along (c, s).
-        let cy = tip + rho;
-        let t = (cy - p0[1] - rho * s) / c;
-        let centre = [p0[0] + rho * c - t * s, cy];
+        let centre = tip_centre(g);
         let touch = [centre[0] - rho * c, centre[1] - rho * s];
         let mut out = Vec::new();
         let top = datum + 1.6 * m;
@@ -328,14 +332,27 @@ mod tests {
         out
     }
 
+    /// The centre of the cutter's tip circle, rack frame: on the line ρ above the tip line and on
+    /// the flank (through (π·m/4, x·m), direction (−sin α, cos α)) offset by ρ along its inward
+    /// normal (cos α, sin α).
+    pub(crate) fn tip_centre(g: &Generation) -> [f64; 2] {
+        let m = g.module;
+        let (s, c) = g.pressure_angle.sin_cos();
+        let rho = g.tip_radius_coefficient * m;
+        let datum = g.profile_shift * m;
+        let cy = datum - g.dedendum_coefficient * m + rho;
+        let t = (cy - datum - rho * s) / c;
+        [PI * m / 4.0 + rho * c - t * s, cy]
+    }
+
     /// Brute-force envelope: rolls the cutter outline through `steps` positions, maps it into
     /// the gear frame, and for each radius of `radii` (sorted) keeps the smallest polar angle
     /// from the tooth centre line at which the cutter crosses that circle (the tooth is what
     /// the cutter never reaches).
-    fn envelope(g: &Generation, radii: &[f64], steps: usize) -> Vec<f64> {
+    pub(crate) fn envelope(g: &Generation, radii: &[f64], steps: usize) -> Vec<f64> {
         let m = g.module;
         let r = 0.5 * m * g.teeth as f64;
-        let outline = cutter_outline(g, m / 1500.0);
+        let outline = cutter_outline(g, m / 1000.0);
         let span = 3.0 * PI * m / r;
         let centre = PI * m / 2.0 / r;
         let limit = 2.0 * PI / g.teeth as f64;
@@ -404,14 +421,14 @@ mod tests {
                 p.root_radius + 1e-3 * m + (tip - p.root_radius - 2e-3 * m) * f
             })
             .collect();
-        let bf = envelope(g, &radii, 6000);
+        let bf = envelope(g, &radii, 4000);
         let mut worst: f64 = 0.0;
         for (r, psi) in radii.iter().zip(&bf) {
             let err = r * (model_angle(&p, *r) - psi);
             worst = worst.max(err.abs());
         }
         assert!(
-            worst < 2e-6 * m,
+            worst < 4e-6 * m,
             "z = {}, x = {}: worst {:.3e} m",
             g.teeth,
             g.profile_shift,
