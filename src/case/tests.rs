@@ -255,11 +255,13 @@ const MODEL_SPECIFIC: &[&str] = &[
     "pinion.poissons_ratio",
     "pinion.bore_diameter",
     "pinion.profile_shift",
+    "pinion.cutter_tip_radius_coefficient",
     "gear.face_width",
     "gear.youngs_modulus",
     "gear.poissons_ratio",
     "gear.bore_diameter",
     "gear.profile_shift",
+    "gear.cutter_tip_radius_coefficient",
 ];
 
 const ENERGY_KEYS: &[&str] = &[
@@ -269,11 +271,13 @@ const ENERGY_KEYS: &[&str] = &[
     "pinion.poissons_ratio",
     "pinion.bore_diameter",
     "pinion.profile_shift",
+    "pinion.cutter_tip_radius_coefficient",
     "gear.face_width",
     "gear.youngs_modulus",
     "gear.poissons_ratio",
     "gear.bore_diameter",
     "gear.profile_shift",
+    "gear.cutter_tip_radius_coefficient",
 ];
 
 /// The paper pair with the energy-model keys of cases/paper-energy.toml.
@@ -613,9 +617,28 @@ fn bad_energy_and_table_inputs_name_the_key() {
     };
     let cases: &[(&[&str], &str, &str)] = &[
         (
-            &["pinion.profile_shift=-0.5"],
+            &[
+                "pinion.teeth=8",
+                "pinion.profile_shift=-1.2",
+                "pinion.bore_diameter=0.005",
+            ],
             "pinion.profile_shift",
-            "undercuts",
+            "leaves the 8-tooth pinion no root",
+        ),
+        (
+            &["pinion.cutter_tip_radius_coefficient=0.5"],
+            "pinion.cutter_tip_radius_coefficient",
+            "0 ≤ value ≤ (π/4 − h_f·tan α)·cos α/(1 − sin α) = 0.4719",
+        ),
+        (
+            &["gear.cutter_tip_radius_coefficient=-0.1"],
+            "gear.cutter_tip_radius_coefficient",
+            "value ≥ 0",
+        ),
+        (
+            &["geometry.addendum_coefficient=1.2"],
+            "pinion.profile_shift",
+            "interference",
         ),
         (
             &["pinion.profile_shift=1.5"],
@@ -854,6 +877,10 @@ const CASE_FILES: &[(&str, &str)] = &[
         include_str!("../../cases/paper-drivetrain.toml"),
     ),
     (
+        "cases/pair-17-38.toml",
+        include_str!("../../cases/pair-17-38.toml"),
+    ),
+    (
         "cases/paper-pi.toml",
         include_str!("../../cases/paper-pi.toml"),
     ),
@@ -898,8 +925,9 @@ fn periods_run(
     (sim, rec)
 }
 
-/// Every case file resolves without a warning, round-trips through its resolved table, and
-/// runs a few mesh periods to finite DTE.
+/// Every case file resolves without a warning (but the 17-tooth pinion's undercut, which is
+/// what that case is for), round-trips through its resolved table, and runs a few mesh periods
+/// to finite DTE.
 #[test]
 fn every_case_file_resolves_round_trips_and_runs_a_few_mesh_periods() {
     for (source, text) in CASE_FILES {
@@ -907,7 +935,16 @@ fn every_case_file_resolves_round_trips_and_runs_a_few_mesh_periods() {
         let (case, warnings) = file
             .resolve_with_warnings()
             .unwrap_or_else(|e| panic!("{source}: {e}"));
-        assert!(warnings.is_empty(), "{source}: {warnings:?}");
+        let expected: &[&str] = match *source {
+            "cases/pair-17-38.toml" => &["pinion.profile_shift"],
+            _ => &[],
+        };
+        let keys: Vec<&str> = warnings.iter().map(|w| w.key.as_str()).collect();
+        assert_eq!(keys, expected, "{source}: {warnings:?}");
+        if let Some(w) = warnings.first() {
+            assert!(w.message.contains("undercuts the 17-tooth pinion"), "{w}");
+            assert!(w.message.contains("contact ratio is unchanged"), "{w}");
+        }
         round_trip(&file);
         let (_, rec) = periods_run(&file, 1.0, 4.0);
         let n = case.simulation.samples_per_mesh_period as usize;
@@ -1129,8 +1166,8 @@ fn drivetrain_energy_mesh_reads_the_gear_blanks() {
             .map(|_| ())
             .unwrap_err()
     };
-    let e = bad("gears.pinion.profile_shift=-0.5");
-    assert_eq!(e.key(), Some("gears.pinion.profile_shift"));
+    let e = bad("gears.pinion.cutter_tip_radius_coefficient=0.5");
+    assert_eq!(e.key(), Some("gears.pinion.cutter_tip_radius_coefficient"));
     assert!(
         e.to_string()
             .starts_with("in meshes.mesh (\"pinion\" is its driver gears.pinion"),
