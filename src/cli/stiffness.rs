@@ -19,10 +19,12 @@
 //! states the contact ratio; `--compare OTHER` overlays another case's curve (e.g. the paper's
 //! rectangular wave).
 
+mod profile;
+
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::case::{Case, CaseFile};
 use crate::mesh::{EnergyModel, EnergyTvms, StiffnessModel};
-use crate::output::plot::{Figure, Legend, Series};
+use crate::output::plot::{Figure, Legend, Panels, Series};
 use crate::output::write_atomic;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -299,8 +301,17 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let out = prepare_out(&args.out, "stiffness")?;
     let path = out.join("stiffness.csv");
     write_atomic(&path, |w| w.write_all(csv.as_bytes())).map_err(|e| CliError::write(&path, e))?;
-    fig.save(&out.join("stiffness"))
-        .map_err(|e| CliError::Failed(format!("cannot draw the stiffness figure: {e}")))?;
+    let drawn = match &energy {
+        // The curve beside the two tooth profiles it was computed on.
+        Some(e) => Panels::new(3)
+            .with_figure(fig)
+            .with_figure(profile::figure("pinion", &e.pinion, e.input.module, 1.0))
+            .with_figure(profile::figure("gear", &e.gear, e.input.module, 1.0))
+            .with_size(2400, 800)
+            .save(&out.join("stiffness")),
+        None => fig.save(&out.join("stiffness")),
+    };
+    drawn.map_err(|e| CliError::Failed(format!("cannot draw the stiffness figure: {e}")))?;
     finish_out(out)?;
     report(format_args!(
         "geardyn stiffness: {} — ε = {:.5}, mean {:.5e}, double-tooth {:.5e}, single-tooth {:.5e}, min {:.5e}, max {:.5e} N/m → {}",
