@@ -15,8 +15,9 @@ fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
-/// The energy case runs through `geardyn run`; its stiffer mesh (k̄ ≈ 3.4e8 against the paper's
-/// 2.1e8 N/m) gives a smaller mean elastic deflection: mean DTE − b0 ≈ F/k̄ within 10 %.
+/// The energy case runs through `geardyn run`; its stiffer mesh (k̄ ≈ 4.0e8 against the paper's
+/// 2.1e8 N/m; 3.4e8 before the tooth root followed the generated trochoid fillet) gives a
+/// smaller mean elastic deflection: mean DTE − b0 ≈ F/k̄ within 10 %, k̄ as the run reports it.
 #[test]
 fn energy_case_runs_end_to_end_and_its_mean_deflection_is_load_over_mean_stiffness() {
     let dir = tempfile::tempdir().unwrap();
@@ -34,7 +35,9 @@ fn energy_case_runs_end_to_end_and_its_mean_deflection_is_load_over_mean_stiffne
     let mean = s["dte"]["mean"].as_f64().unwrap();
     let force = 50.0 / (28.75e-3 * 20f64.to_radians().cos());
     let deflection = mean - 5e-5;
-    let expected = force / 3.3924e8;
+    let k_mean = s["derived"]["mean_mesh_stiffness"].as_f64().unwrap();
+    assert!((3.5e8..4.5e8).contains(&k_mean), "{k_mean}");
+    let expected = force / k_mean;
     assert!(
         (deflection / expected - 1.0).abs() < 0.1,
         "deflection {deflection:e}, F/k̄ = {expected:e}"
