@@ -113,3 +113,81 @@ fn bad_tooth_geometry_exits_2_naming_the_key() {
     );
     assert!(!dir.path().join("stiffness.csv").exists());
 }
+
+/// A cutter tip radius that does not fit, or a tooth its undercut cuts through: exit 2, the key,
+/// the value and what is allowed in the message, no output folder.
+#[test]
+fn bad_cutter_and_too_thin_tooth_exit_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k");
+    for (sets, key, needle) in [
+        (
+            &["pinion.cutter_tip_radius_coefficient=0.5"][..],
+            "pinion.cutter_tip_radius_coefficient = 0.5",
+            "0 ≤ value ≤",
+        ),
+        (
+            &["gear.cutter_tip_radius_coefficient=-0.2"][..],
+            "gear.cutter_tip_radius_coefficient",
+            "value ≥ 0",
+        ),
+        (
+            &[
+                "pinion.teeth=8",
+                "pinion.profile_shift=-1.2",
+                "pinion.bore_diameter=0.005",
+            ][..],
+            "pinion.profile_shift = -1.2",
+            "no root",
+        ),
+    ] {
+        let mut args = vec!["stiffness", "cases/pair-17-38.toml", "--out"];
+        args.push(out.to_str().unwrap());
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = geardyn(&args);
+        assert_eq!(o.status.code(), Some(2), "{sets:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(key) && err.contains(needle), "{err}");
+        assert!(!out.exists(), "{sets:?}");
+    }
+}
+
+/// The standard 17/38 pair and a 12-tooth pinion compute, each with its undercut warning; the
+/// 12-tooth pinion's path of contact is shortened to its usable involute (ε below the tip-circle
+/// value) and the run keeps the flanks in contact.
+#[test]
+fn undercut_pinions_compute_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    for (teeth, shortened) in [("17", false), ("12", true)] {
+        let out = dir.path().join(teeth);
+        let set = format!("pinion.teeth={teeth}");
+        let o = geardyn(&[
+            "run",
+            "cases/pair-17-38.toml",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            &set,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!(
+                "warning: pinion.profile_shift = 0.0 undercuts the {teeth}-tooth pinion"
+            )),
+            "{err}"
+        );
+        assert_eq!(err.contains("contact ratio drops"), shortened, "{err}");
+        let s = summary(&out);
+        let d = &s["derived"];
+        let (eps, inv) = (
+            d["contact_ratio"].as_f64().unwrap(),
+            d["involute_contact_ratio"].as_f64().unwrap(),
+        );
+        assert!(eps > 1.0 && eps <= inv + 1e-12, "{eps} {inv}");
+        assert_eq!(eps < inv - 0.1, shortened, "{eps} {inv}");
+        assert_eq!(s["steady_state"]["contact"]["regime"], "no_impact");
+    }
+}
