@@ -25,9 +25,11 @@ pub fn push_exp(out: &mut Vec<u8>, x: f64) {
 
 /// Writes `x` in the `{:e}` form into `buf`; returns the length (at most 24).
 ///
-/// Works on zmij's two layouts directly: scientific (`5.2715e-5`, `1e+20`: copied, the `+`
-/// dropped) and fixed (`1947.277`, `0.0231`, `130000000.0`: digits moved behind the first one,
-/// trailing zeros dropped). A number that could be an exact tie goes to [`write_exp_exact`].
+/// Works on zmij's three layouts directly, with fixed-size copies only: scientific
+/// (`5.2715e-5`, `1e+20`: copied, the `+` dropped), fixed below one (`0.0000527`: the digits
+/// after the leading zeros) and fixed from one up (`1947.277`, `130000000.0`: the point moved
+/// behind the first digit, an integer's trailing zeros dropped). A number that could be an
+/// exact tie goes to [`write_exp_exact`].
 #[inline]
 fn write_exp(buf: &mut [u8; 32], x: f64) -> usize {
     if !x.is_finite() {
@@ -35,62 +37,113 @@ fn write_exp(buf: &mut [u8; 32], x: f64) -> usize {
     }
     let mut z = zmij::Buffer::new();
     let s = z.format_finite(x).as_bytes();
-    let mut src = [0u8; 32];
+    let mut src = [0u8; 48];
     src[..s.len()].copy_from_slice(s);
-    let (len_s, neg) = (s.len(), usize::from(s[0] == b'-'));
-    buf[0] = b'-';
-    let (digits, e10, mut len) = match src[..len_s].iter().position(|&c| c == b'e') {
-        Some(ep) => {
-            buf.copy_from_slice(&src);
-            let digits = ep - neg - usize::from(ep > neg + 1);
-            let sign = src[ep + 1];
-            let mut i = ep + 1 + usize::from(sign == b'-' || sign == b'+');
-            let mut v = 0i32;
-            while i < len_s {
-                v = v * 10 + (src[i] - b'0') as i32;
-                i += 1;
-            }
-            (digits, if sign == b'-' { -v } else { v }, ep)
-        }
-        None => match fixed_layout(buf, &src[..len_s], neg) {
-            Some(r) => r,
-            None => return write_exp_exact(buf, x),
-        },
+    let (len, neg) = (s.len(), usize::from(x.is_sign_negative()));
+    let mut out = [0u8; 48];
+    out[0] = b'-';
+    // zmij's shortest output has at least 3 bytes (`0.0`, `1e8` is `100000000.0`).
+    let sci = src[len - 3] == b'e' || src[len.saturating_sub(4)] == b'e';
+    let (digits, e10) = if sci || (len >= 5 && src[len - 5] == b'e') {
+        scientific(&mut out, &src, len, neg)
+    } else if src[neg] == b'0' {
+        below_one(&mut out, &src, len, neg)
+    } else {
+        from_one(&mut out, &src, len, neg)
     };
-    if could_be_midpoint(x.abs(), e10 + 1 - digits as i32) {
+    if digits == 0 || could_be_midpoint(x.abs(), e10 + 1 - digits as i32) {
         return write_exp_exact(buf, x);
     }
-    buf[len] = b'e';
-    len += 1;
-    len + write_int(&mut buf[len..], e10 as i64)
+    let mut n = neg + digits + usize::from(digits > 1);
+    out[n] = b'e';
+    n += 1;
+    n += write_small_exp(&mut out[n..n + 4], e10);
+    buf.copy_from_slice(&out[..32]);
+    n
 }
 
-/// `int.frac` → first digit, point, the other significant digits, in `buf` after the sign.
-/// Returns (significant digits, exponent of the first, length written), or `None` for zero.
+/// `d.ddde±X` (a sign and 1–3 exponent digits): the mantissa copied to `out`. Returns the
+/// significant digits and the exponent.
 #[inline]
-fn fixed_layout(buf: &mut [u8; 32], s: &[u8], neg: usize) -> Option<(usize, i32, usize)> {
-    let dot = s.iter().position(|&c| c == b'.').unwrap_or(s.len());
-    let (int, frac) = (&s[neg..dot], &s[(dot + 1).min(s.len())..]);
-    let mut digits = [b'0'; 48];
-    let (mut n, e10) = if int != b"0" {
-        digits[..int.len()].copy_from_slice(int);
-        digits[int.len()..int.len() + frac.len()].copy_from_slice(frac);
-        (int.len() + frac.len(), int.len() as i32 - 1)
+fn scientific(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
+    let ep = if src[len - 3] == b'e' {
+        len - 3
+    } else if src[len - 4] == b'e' {
+        len - 4
     } else {
-        let z = frac.iter().take_while(|&&c| c == b'0').count();
-        if z == frac.len() {
-            return None;
-        }
-        digits[..frac.len() - z].copy_from_slice(&frac[z..]);
-        (frac.len() - z, -(z as i32) - 1)
+        len - 5
     };
-    while n > 1 && digits[n - 1] == b'0' {
-        n -= 1;
+    out[..32].copy_from_slice(&src[..32]);
+    let mut v = 0i32;
+    for &c in &src[ep + 2..len] {
+        v = v * 10 + i32::from(c - b'0');
     }
-    buf[neg] = digits[0];
-    buf[neg + 1] = b'.';
-    buf[neg + 2..neg + 26].copy_from_slice(&digits[1..25]);
-    Some((n, e10, neg + if n > 1 { n + 1 } else { 1 }))
+    let e10 = if src[ep + 1] == b'-' { -v } else { v };
+    (ep - neg - usize::from(ep > neg + 1), e10)
+}
+
+/// `0.000ddd` (at most four zeros after the point: zmij writes 1e-5 and up so): the digits
+/// after the zeros, as `d.dd` in `out`.
+#[inline]
+fn below_one(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
+    let mut w = [0u8; 8];
+    w.copy_from_slice(&src[neg + 2..neg + 10]);
+    // Leading `0` bytes: the bytes past the string are 0, not `0`.
+    let zeros = ((u64::from_le_bytes(w) ^ 0x3030_3030_3030_3030).trailing_zeros() / 8) as usize;
+    let first = neg + 2 + zeros;
+    if first >= len {
+        return (0, 0); // zero: the exact path writes `0e0`
+    }
+    out[neg] = src[first];
+    out[neg + 1] = b'.';
+    out[neg + 2..neg + 26].copy_from_slice(&src[first + 1..first + 25]);
+    (len - first, -(zeros as i32) - 1)
+}
+
+/// `int.frac` with `int` ≥ 1 (`frac` is `0` for an integer): the point moved behind the first
+/// digit in `out`, an integer's trailing zeros dropped.
+#[inline]
+fn from_one(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
+    let mut dot = neg + 1;
+    while src[dot] != b'.' {
+        dot += 1;
+    }
+    out[neg] = src[neg];
+    out[neg + 1] = b'.';
+    // The digits after the first, then the fraction over the point.
+    out[neg + 2..neg + 26].copy_from_slice(&src[neg + 1..neg + 25]);
+    let mut frac = [0u8; 16];
+    frac.copy_from_slice(&src[dot + 1..dot + 17]);
+    out[dot + 1..dot + 17].copy_from_slice(&frac);
+    let mut digits = len - neg - 1;
+    if len == dot + 2 && src[dot + 1] == b'0' {
+        digits = dot - neg;
+        while digits > 1 && src[neg + digits - 1] == b'0' {
+            digits -= 1;
+        }
+    }
+    (digits, (dot - neg - 1) as i32)
+}
+
+/// Writes a decimal exponent (|e| < 1000) into `out`; returns the length.
+#[inline]
+fn write_small_exp(out: &mut [u8], e: i32) -> usize {
+    out[0] = b'-';
+    let sign = usize::from(e < 0);
+    let a = e.unsigned_abs();
+    if a < 10 {
+        out[sign] = b'0' + a as u8;
+        sign + 1
+    } else if a < 100 {
+        out[sign] = b'0' + (a / 10) as u8;
+        out[sign + 1] = b'0' + (a % 10) as u8;
+        sign + 2
+    } else {
+        out[sign] = b'0' + (a / 100) as u8;
+        out[sign + 1] = b'0' + (a / 10 % 10) as u8;
+        out[sign + 2] = b'0' + (a % 10) as u8;
+        sign + 3
+    }
 }
 
 /// Writes `x` in the `{:e}` form into `buf`; returns the length (at most 24). Handles every
