@@ -3,9 +3,17 @@
 //! A reader (or a killed run) never sees a half-written file: the target either keeps its old
 //! content or has the complete new one. Files are not forced to disk (`fsync`): on this kind of
 //! machine one fsync costs 1–10 ms, more than a whole `geardyn run` of the paper case otherwise
-//! takes, and it only matters for a power cut, after which the file system keeps either the old
-//! or the new content of a file replaced by rename (ext4's `auto_da_alloc`, XFS, btrfs) — an
-//! interrupted run is rerun like any other.
+//! takes, and it only matters for a power cut — an interrupted run is rerun like any other.
+//!
+//! On Linux a file that replaces an existing one is swapped with it (`renameat2` with
+//! `RENAME_EXCHANGE`, atomic like a rename) and the old content, now under the temporary name,
+//! is removed. A plain rename over an existing file makes ext4 start writing the new file's
+//! data out at once (`auto_da_alloc`, its guard against empty files after a power cut): 6–7 ms
+//! for the paper case's 4 MB `timeseries.csv` here, in the rename call — a third of the whole
+//! run. The exchange leaves that to the kernel's background writeback, so after a power cut
+//! within its ~30 s a replaced file can come back empty; it is then rerun like an interrupted
+//! one. Where the exchange is not supported (other systems, some file systems), or there is
+//! no old file, it is a plain rename.
 //!
 //! Every file geardyn writes goes through [`write_atomic`], so this is also where the files a
 //! command writes are recorded: an [`OutputDir`](super::OutputDir) registers its folder with
@@ -101,9 +109,48 @@ impl AtomicFile {
                 .as_file()
                 .set_permissions(std::fs::Permissions::from_mode(0o644))?;
         }
-        self.tmp.persist(&self.path).map_err(|e| e.error)?;
+        replace(self.tmp, &self.path)?;
         record_written(&self.path);
         Ok(())
+    }
+}
+
+/// Puts `tmp` in the place of `path`: swapped with the old file, which is then removed, or
+/// renamed where there is none or the swap is not supported (see the module docs).
+fn replace(tmp: tempfile::NamedTempFile, path: &Path) -> io::Result<()> {
+    #[cfg(target_os = "linux")]
+    if path.exists() {
+        // An error: not supported here, or the old file just went — then a rename.
+        if exchange(tmp.path(), path).is_ok() {
+            // `tmp` now names the old content: dropping it removes it.
+            drop(tmp);
+            return Ok(());
+        }
+    }
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+/// Atomically swaps the files `a` and `b` (both must exist).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    use std::os::unix::ffi::OsStrExt;
+    let a = std::ffi::CString::new(a.as_os_str().as_bytes())?;
+    let b = std::ffi::CString::new(b.as_os_str().as_bytes())?;
+    // SAFETY: two NUL-terminated strings that outlive the call, which only reads them.
+    let r = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            a.as_ptr(),
+            libc::AT_FDCWD,
+            b.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::last_os_error())
     }
 }
 
@@ -148,5 +195,13 @@ mod tests {
         write_bytes_atomic(&p, b"one").unwrap();
         write_bytes_atomic(&p, b"two").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        // The replaced content (swapped under the temporary name) is gone too.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(&p).unwrap().permissions().mode();
+            assert_eq!(mode & 0o777, 0o644);
+        }
     }
 }
