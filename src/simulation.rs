@@ -412,9 +412,20 @@ pub struct Recorder {
     meshes: Vec<MeshState>,
     /// Located contact changes.
     pub events: Vec<ContactEvent>,
+    /// Samples to reserve room for at the first sample (when the sizes are known).
+    expected: usize,
 }
 
 impl Recorder {
+    /// A recorder that reserves room for `samples` samples at once, instead of growing (and
+    /// copying) its arrays as they come.
+    pub fn with_capacity(samples: usize) -> Self {
+        Self {
+            expected: samples,
+            ..Self::default()
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.times.len()
@@ -461,6 +472,9 @@ impl SampleSink for Recorder {
             self.n_states = s.state.len();
             self.n_meshes = s.meshes.len();
             self.grid_mesh = s.grid_mesh;
+            self.times.reserve(self.expected);
+            self.states.reserve(self.expected * self.n_states);
+            self.meshes.reserve(self.expected * self.n_meshes);
         }
         self.times.push(s.t);
         self.states.extend_from_slice(s.state);

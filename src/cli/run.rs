@@ -5,14 +5,19 @@
 //!
 //! The time series is formatted and written on a second thread while the run integrates
 //! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
+//! When the integration ends, this thread analyses the record (with `summary.json`'s
+//! statistics on a third thread) while the writer finishes the file.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
+use crate::analysis::AnalysisError;
 use crate::case::CaseFormat;
-use crate::output::stream::{row_slots, write_stream, Format, StreamRecorder, QUEUE};
+use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
 use crate::output::timeseries::{self, Columns};
 use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
+use crate::sweep::single::{
+    analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv, RunAnalysis,
+};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -89,45 +94,51 @@ fn human_bytes(b: u64) -> String {
     }
 }
 
-/// The run's time series, written while it integrates.
-struct Streamed {
+/// The run's time series, written while it integrates, and what `post` made of the record.
+struct Streamed<R> {
     rec: Recorder,
     end: RunEnd,
     wall: f64,
     file: AtomicFile,
+    post: R,
 }
 
-/// Runs `sim`, recording every sample and writing the time series on a second thread.
-fn run_streaming(
+/// Runs `sim`, recording every sample and writing the time series on a second thread; `post`
+/// gets the record, the end and the integration's wall time on this thread while the writer
+/// finishes.
+fn run_streaming<R>(
     sim: &Simulation,
     columns: &Columns,
     format: Format,
     out: &OutputDir,
-) -> Result<Streamed, CliError> {
+    post: impl FnOnce(&Recorder, &RunEnd, f64) -> Result<R, CliError>,
+) -> Result<Streamed<R>, CliError> {
     let path = out.join(format.file_name());
     let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
     let count = sim.grid(0.0).count;
-    let mut slots = row_slots(count, columns.0.len());
-    let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
-    let mut sink = StreamRecorder::new(&sim.assembly, columns, &mut slots, tx);
+    let (tx, rx) = channels();
+    let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx);
     let started = Instant::now();
-    let (end, wall, written) = std::thread::scope(|s| {
+    let (end, wall, post, written) = std::thread::scope(|s| {
         let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
         sink.close();
-        (end, wall, writer.join())
+        let post = end.as_ref().ok().map(|end| post(&sink.record, end, wall));
+        (end, wall, post, writer.join())
     });
     let end = end?;
     let file = written
         .map_err(|_| CliError::Failed("the time-series writer failed".into()))?
         .map_err(|e| CliError::write(&path, e))?;
+    let post = post.expect("the run succeeded")?;
     let rec = std::mem::take(&mut sink.record);
     Ok(Streamed {
         rec,
         end,
         wall,
         file,
+        post,
     })
 }
 
@@ -165,22 +176,32 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     };
     check_output_size(&case, columns.0.len(), args.format, args.force)?;
     let out = prepare_out(&args.out, "run")?;
-    let Streamed {
-        rec,
-        end,
-        wall,
-        file: series,
-    } = run_streaming(&sim, &columns, args.format, &out)?;
     let test = PeriodTest {
         section: args.section,
         max_period: args.max_period,
         rel_tol: args.period_tol,
     };
-    let analysis = analyse_run(&sim, &rec, test)
-        .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))?;
-    let summary = RunSummary::new(&case, file.source(), &resolved, &sim, &rec, &end, wall)
-        .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))?
-        .with_steady_state(analysis.summary.clone());
+    let analyse = |rec: &Recorder, end: &RunEnd, wall: f64| {
+        std::thread::scope(|s| -> Result<(RunAnalysis, RunSummary), AnalysisError> {
+            let summary =
+                s.spawn(|| RunSummary::new(&case, file.source(), &resolved, &sim, rec, end, wall));
+            let analysis = analyse_run(&sim, rec, test);
+            let summary = summary
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            let analysis = analysis?;
+            let summary = summary?.with_steady_state(analysis.summary.clone());
+            Ok((analysis, summary))
+        })
+        .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))
+    };
+    let Streamed {
+        rec,
+        end,
+        wall,
+        file: series,
+        post: (analysis, summary),
+    } = run_streaming(&sim, &columns, args.format, &out, analyse)?;
 
     let series_path = out.join(args.format.file_name());
     series

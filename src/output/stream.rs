@@ -1,13 +1,16 @@
 //! Writing the time series while the run integrates, on a second thread.
 //!
 //! [`StreamRecorder`] is the run's [`SampleSink`]: it keeps the whole record for the analysis
-//! and the plots (a [`Recorder`]), and it evaluates each sample's columns straight into its row of
-//! one vector allocated for the whole window; each time a block of [`BLOCK`] rows is full it
-//! hands that block — a shared borrow of the filled part, not a copy — through a bounded channel
-//! to [`write_stream`], which formats the rows into the output file while the integration goes
-//! on. The vector is split into disjoint blocks up front (`chunks_mut`), so the integrating
-//! thread writes only blocks the writer has not been given, and the writer reads only blocks
-//! that are finished: plain safe Rust, no locking.
+//! and the plots (a [`Recorder`]), and it evaluates each sample's columns straight into its row
+//! of a block of [`BLOCK`] rows; each full block is moved through a bounded channel to
+//! [`write_stream`], which formats the rows into the output file while the integration goes on
+//! and hands the emptied block back for reuse. The few blocks in use stay in the cache and are
+//! faulted in once, instead of a vector for the whole window that the integrating thread would
+//! fault in page by page; the integrator never waits (it allocates a block when none has come
+//! back yet, and the queue holds [`QUEUE`] blocks). Plain safe Rust, no locking.
+//!
+//! The writer sends its text to the file [`WRITE_CHUNK`] bytes at a time: a buffer that stays
+//! in the second core's cache, and few pages to fault in.
 //!
 //! The file is an [`AtomicFile`]: it appears under its name only when the caller commits it,
 //! after the run has succeeded.
@@ -18,7 +21,7 @@ use crate::drivetrain::Assembly;
 use crate::mesh::Contact;
 use crate::simulation::{Recorder, SampleRef, SampleSink};
 use std::io::{self, Write};
-use std::sync::mpsc::{Receiver, SyncSender};
+use std::sync::mpsc::{Receiver, Sender, SyncSender};
 
 /// Rows per block handed to the writer.
 pub const BLOCK: usize = 256;
@@ -27,7 +30,7 @@ pub const BLOCK: usize = 256;
 pub const QUEUE: usize = 64;
 
 /// Bytes buffered by the writer before each write to the file.
-const WRITE_CHUNK: usize = 1 << 20;
+const WRITE_CHUNK: usize = 1 << 17;
 
 /// A file format of the time series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -66,9 +69,26 @@ impl Cells for RowCells<'_> {
     }
 }
 
-/// A vector for `count` rows of `width` values, for [`StreamRecorder::new`] to fill.
-pub fn row_slots(count: usize, width: usize) -> Vec<f64> {
-    vec![0.0; count * width]
+/// The integrator's ends of the two channels: full blocks to the writer, empty ones back.
+pub struct ToWriter {
+    tx: SyncSender<Vec<f64>>,
+    back: Receiver<Vec<f64>>,
+}
+
+/// The writer's ends of the two channels.
+pub struct FromIntegrator {
+    rx: Receiver<Vec<f64>>,
+    back: Sender<Vec<f64>>,
+}
+
+/// The channels between a [`StreamRecorder`] and [`write_stream`].
+pub fn channels() -> (ToWriter, FromIntegrator) {
+    let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
+    let (back_tx, back_rx) = std::sync::mpsc::channel();
+    (
+        ToWriter { tx, back: back_rx },
+        FromIntegrator { rx, back: back_tx },
+    )
 }
 
 /// The run's sink: records every sample and sends full blocks of rows to the writer.
@@ -76,56 +96,57 @@ pub struct StreamRecorder<'a> {
     assembly: &'a Assembly,
     columns: &'a Columns,
     width: usize,
-    blocks: std::slice::ChunksMut<'a, f64>,
-    current: &'a mut [f64],
+    current: Vec<f64>,
     filled: usize,
     delivered: usize,
-    tx: Option<SyncSender<&'a [f64]>>,
+    channel: Option<ToWriter>,
     /// The record of the run (samples and located contact changes).
     pub record: Recorder,
 }
 
 impl<'a> StreamRecorder<'a> {
-    /// Fills `slots` (rows of `columns.0.len()` values) and sends each full block on `tx`.
+    /// Records `samples` samples (the capacity reserved) and sends their rows of
+    /// `columns.0.len()` values on `channel`, block by block.
     pub fn new(
         assembly: &'a Assembly,
         columns: &'a Columns,
-        slots: &'a mut [f64],
-        tx: SyncSender<&'a [f64]>,
+        samples: usize,
+        channel: ToWriter,
     ) -> Self {
         let width = columns.0.len().max(1);
-        let mut blocks = slots.chunks_mut(BLOCK * width);
-        let current = blocks.next().unwrap_or_default();
         Self {
             assembly,
             columns,
             width,
-            blocks,
-            current,
+            current: vec![0.0; BLOCK * width],
             filled: 0,
             delivered: 0,
-            tx: Some(tx),
-            record: Recorder::default(),
+            channel: Some(channel),
+            record: Recorder::with_capacity(samples),
         }
     }
 
     fn send_current(&mut self) {
-        let block: &'a mut [f64] = std::mem::take(&mut self.current);
-        let (done, _) = block.split_at_mut(self.filled * self.width);
+        let Some(ch) = &self.channel else {
+            self.filled = 0;
+            return;
+        };
+        let size = BLOCK * self.width;
+        let mut next = ch.back.try_recv().unwrap_or_default();
+        next.resize(size, 0.0);
+        let mut done = std::mem::replace(&mut self.current, next);
+        done.truncate(self.filled * self.width);
         self.filled = 0;
-        if let Some(tx) = &self.tx {
-            if !done.is_empty() && tx.send(done).is_err() {
-                // The writer stopped (an I/O error it reports when joined): stop sending.
-                self.tx = None;
-            }
+        if !done.is_empty() && ch.tx.send(done).is_err() {
+            // The writer stopped (an I/O error it reports when joined): stop sending.
+            self.channel = None;
         }
-        self.current = self.blocks.next().unwrap_or_default();
     }
 
     /// Sends the last, partial block and closes the channel. Returns the samples delivered.
     pub fn close(&mut self) -> usize {
         self.send_current();
-        self.tx = None;
+        self.channel = None;
         self.delivered
     }
 }
@@ -136,13 +157,13 @@ impl SampleSink for StreamRecorder<'_> {
         SampleSink::sample(&mut self.record, index, s);
         let w = self.width;
         let Some(row) = self.current.get_mut(self.filled * w..(self.filled + 1) * w) else {
-            return; // more samples than the grid has: cannot happen
+            return; // cannot happen: a full block is sent before the next sample
         };
         self.columns
             .row(self.assembly, s, &mut RowCells { row, at: 0 });
         self.filled += 1;
         self.delivered += 1;
-        if self.filled * w == self.current.len() {
+        if self.filled == BLOCK {
             self.send_current();
         }
     }
@@ -152,8 +173,9 @@ impl SampleSink for StreamRecorder<'_> {
     }
 }
 
-/// Writes the blocks received on `rx` into `file` as `format` with `columns` (`rows` rows in
-/// all, for the NPY header), then returns the file, not yet committed.
+/// Writes the blocks received from the integrator into `file` as `format` with `columns`
+/// (`rows` rows in all, for the NPY header), handing each block back once written; returns the
+/// file, not yet committed.
 ///
 /// # Errors
 /// Writing failed, or the number of rows received differs from `rows` (NPY only; the run
@@ -163,8 +185,9 @@ pub fn write_stream(
     format: Format,
     columns: &Columns,
     rows: usize,
-    rx: Receiver<&[f64]>,
+    channel: FromIntegrator,
 ) -> io::Result<AtomicFile> {
+    let FromIntegrator { rx, back } = channel;
     let mut w = file.file();
     let width = columns.0.len().max(1);
     match format {
@@ -183,22 +206,25 @@ pub fn write_stream(
                         }
                     }
                     cells.end_row();
+                    flush_if_full(&mut w, &mut cells.buf)?;
                 }
-                flush_if_full(&mut w, &mut cells.buf)?;
+                let _ = back.send(block); // the integrator may have finished: then dropped
             }
             w.write_all(&cells.buf)?;
         }
         Format::Npy => {
             let mut header = Vec::new();
             write_npy_header(&mut header, rows, columns.0.len())?;
+            header.reserve(WRITE_CHUNK + 8 * BLOCK * width);
             let mut cells = NpyCells { buf: header };
             let mut received = 0;
             for block in rx {
                 received += block.len() / width;
-                for v in block {
+                for v in &block {
                     cells.num(*v);
                 }
                 flush_if_full(&mut w, &mut cells.buf)?;
+                let _ = back.send(block);
             }
             w.write_all(&cells.buf)?;
             if received != rows {
@@ -240,9 +266,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("timeseries.csv");
         let count = sim.grid(0.0).count;
-        let mut slots = row_slots(count, columns.0.len());
-        let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
-        let mut sink = StreamRecorder::new(&sim.assembly, &columns, &mut slots, tx);
+        let (tx, rx) = channels();
+        let mut sink = StreamRecorder::new(&sim.assembly, &columns, count, tx);
         let file = AtomicFile::create(&path).unwrap();
         let written = std::thread::scope(|s| {
             let writer = s.spawn(|| write_stream(file, Format::Csv, &columns, count, rx));
