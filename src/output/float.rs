@@ -6,11 +6,16 @@
 //! `core::fmt` finds those digits with Grisu and a Dragon fallback and then assembles them
 //! through the formatting machinery — most of the time of writing a large `timeseries.csv`.
 //!
-//! [`push_exp`] gets the same shortest digits from the `zmij` crate (Schubfach; the formatter
-//! serde_json uses, so already built with geardyn) and re-assembles them into the `{:e}` layout.
-//! Both produce the shortest digit string that round-trips and, among those, the one closest to
-//! the exact value, so the digits agree; the tests compare the two on millions of random bit
+//! [`push_exp`] gets the same shortest digits as an integer and an exponent from
+//! [`shortest`](super::shortest) (the Schubfach of the `zmij` crate, serde_json's formatter)
+//! and writes them in the `{:e}` layout directly: about 110 instructions a number against 560
+//! for taking zmij's text apart and 1000+ for `core::fmt`. The rare numbers it does not cover
+//! (zero, subnormals, powers of two, non-finite, possible exact ties) take zmij's text. Both
+//! produce the shortest digit string that round-trips and, among those, the one closest to the
+//! exact value, so the digits agree; the tests compare the two on millions of random bit
 //! patterns and on the edge cases (zeros, subnormals, powers of ten, integers, extremes).
+
+use super::shortest::shortest;
 
 /// Appends `x` to `out` exactly as `format!("{x:e}")` would.
 #[inline]
@@ -25,104 +30,56 @@ pub fn push_exp(out: &mut Vec<u8>, x: f64) {
 
 /// Writes `x` in the `{:e}` form into `buf`; returns the length (at most 24).
 ///
-/// Works on zmij's three layouts directly, with fixed-size copies only: scientific
-/// (`5.2715e-5`, `1e+20`: copied, the `+` dropped), fixed below one (`0.0000527`: the digits
-/// after the leading zeros) and fixed from one up (`1947.277`, `130000000.0`: the point moved
-/// behind the first digit, an integer's trailing zeros dropped). A number that could be an
-/// exact tie goes to [`write_exp_exact`].
+/// The digits and exponent come from [`shortest`] as an integer of 15–17 digits, laid out as
+/// 17 digit bytes (one, then two groups of eight made at once by [`eight_digits`]); the
+/// trailing zeros are counted on those bytes. Zero, subnormals, powers of two, non-finite
+/// numbers and possible exact ties go to [`write_exp_exact`].
 #[inline]
 fn write_exp(buf: &mut [u8; 32], x: f64) -> usize {
-    if !x.is_finite() {
+    let Some((d, q)) = shortest(x) else {
+        return write_exp_exact(buf, x);
+    };
+    const E8: u64 = 100_000_000;
+    let total = 15 + usize::from(d >= E8 * E8 / 10) + usize::from(d >= E8 * E8);
+    let (top, mid, low) = (d / (E8 * E8), (d / E8 % E8) as u32, (d % E8) as u32);
+    let (mid_b, low_b) = (eight_digits(mid), eight_digits(low));
+    // Trailing `0` bytes of a group: the last digit is its most significant byte.
+    let zeros = |w: u64| ((w ^ 0x3030_3030_3030_3030).leading_zeros() / 8) as usize;
+    let trailing = match (low, mid) {
+        (1.., _) => zeros(low_b),
+        (0, 1..) => 8 + zeros(mid_b),
+        (0, 0) => 16,
+    };
+    let (n, q) = (total - trailing, q + trailing as i32);
+    if could_be_midpoint(x.abs(), q) {
         return write_exp_exact(buf, x);
     }
-    let mut z = zmij::Buffer::new();
-    let s = z.format_finite(x).as_bytes();
-    let mut src = [0u8; 48];
-    src[..s.len()].copy_from_slice(s);
-    let (len, neg) = (s.len(), usize::from(x.is_sign_negative()));
-    let mut out = [0u8; 48];
-    out[0] = b'-';
-    // zmij's shortest output has at least 3 bytes (`0.0`, `1e8` is `100000000.0`).
-    let sci = src[len - 3] == b'e' || src[len.saturating_sub(4)] == b'e';
-    let (digits, e10) = if sci || (len >= 5 && src[len - 5] == b'e') {
-        scientific(&mut out, &src, len, neg)
-    } else if src[neg] == b'0' {
-        below_one(&mut out, &src, len, neg)
-    } else {
-        from_one(&mut out, &src, len, neg)
-    };
-    if digits == 0 || could_be_midpoint(x.abs(), e10 + 1 - digits as i32) {
-        return write_exp_exact(buf, x);
-    }
-    let mut n = neg + digits + usize::from(digits > 1);
-    out[n] = b'e';
-    n += 1;
-    n += write_small_exp(&mut out[n..n + 4], e10);
-    buf.copy_from_slice(&out[..32]);
-    n
+    let mut field = [0u8; 36];
+    field[0] = b'0' + top as u8;
+    field[1..9].copy_from_slice(&mid_b.to_le_bytes());
+    field[9..17].copy_from_slice(&low_b.to_le_bytes());
+    let first = 17 - total;
+    let neg = usize::from(x.is_sign_negative());
+    buf[0] = b'-';
+    buf[neg] = field[first];
+    buf[neg + 1] = b'.';
+    buf[neg + 2..neg + 18].copy_from_slice(&field[first + 1..first + 17]);
+    let mut len = neg + n + usize::from(n > 1);
+    buf[len] = b'e';
+    len += 1;
+    len + write_small_exp(&mut buf[len..len + 4], q + n as i32 - 1)
 }
 
-/// `d.ddde±X` (a sign and 1–3 exponent digits): the mantissa copied to `out`. Returns the
-/// significant digits and the exponent.
+/// The eight decimal digits of `v` < 10^8 as ASCII bytes, the first in the lowest byte: split
+/// into halves, quarters and digits in the lanes of one u64 (divisions by multiplication).
 #[inline]
-fn scientific(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
-    let ep = if src[len - 3] == b'e' {
-        len - 3
-    } else if src[len - 4] == b'e' {
-        len - 4
-    } else {
-        len - 5
-    };
-    out[..32].copy_from_slice(&src[..32]);
-    let mut v = 0i32;
-    for &c in &src[ep + 2..len] {
-        v = v * 10 + i32::from(c - b'0');
-    }
-    let e10 = if src[ep + 1] == b'-' { -v } else { v };
-    (ep - neg - usize::from(ep > neg + 1), e10)
-}
-
-/// `0.000ddd` (at most four zeros after the point: zmij writes 1e-5 and up so): the digits
-/// after the zeros, as `d.dd` in `out`.
-#[inline]
-fn below_one(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
-    let mut w = [0u8; 8];
-    w.copy_from_slice(&src[neg + 2..neg + 10]);
-    // Leading `0` bytes: the bytes past the string are 0, not `0`.
-    let zeros = ((u64::from_le_bytes(w) ^ 0x3030_3030_3030_3030).trailing_zeros() / 8) as usize;
-    let first = neg + 2 + zeros;
-    if first >= len {
-        return (0, 0); // zero: the exact path writes `0e0`
-    }
-    out[neg] = src[first];
-    out[neg + 1] = b'.';
-    out[neg + 2..neg + 26].copy_from_slice(&src[first + 1..first + 25]);
-    (len - first, -(zeros as i32) - 1)
-}
-
-/// `int.frac` with `int` ≥ 1 (`frac` is `0` for an integer): the point moved behind the first
-/// digit in `out`, an integer's trailing zeros dropped.
-#[inline]
-fn from_one(out: &mut [u8; 48], src: &[u8; 48], len: usize, neg: usize) -> (usize, i32) {
-    let mut dot = neg + 1;
-    while src[dot] != b'.' {
-        dot += 1;
-    }
-    out[neg] = src[neg];
-    out[neg + 1] = b'.';
-    // The digits after the first, then the fraction over the point.
-    out[neg + 2..neg + 26].copy_from_slice(&src[neg + 1..neg + 25]);
-    let mut frac = [0u8; 16];
-    frac.copy_from_slice(&src[dot + 1..dot + 17]);
-    out[dot + 1..dot + 17].copy_from_slice(&frac);
-    let mut digits = len - neg - 1;
-    if len == dot + 2 && src[dot + 1] == b'0' {
-        digits = dot - neg;
-        while digits > 1 && src[neg + digits - 1] == b'0' {
-            digits -= 1;
-        }
-    }
-    (digits, (dot - neg - 1) as i32)
+fn eight_digits(v: u32) -> u64 {
+    let z = u64::from(v / 10_000) | (u64::from(v % 10_000) << 32);
+    let hundreds = ((z * 10_486) >> 20) & 0x0000_007f_0000_007f;
+    let z = hundreds | ((z - hundreds * 100) << 16);
+    let tens = ((z * 103) >> 10) & 0x000f_000f_000f_000f;
+    let z = tens | ((z - tens * 10) << 8);
+    z | 0x3030_3030_3030_3030
 }
 
 /// Writes a decimal exponent (|e| < 1000) into `out`; returns the length.

@@ -4,6 +4,7 @@ pub mod atomic;
 pub mod dir;
 pub mod float;
 pub mod plot;
+mod shortest;
 pub mod stream;
 pub mod summary;
 pub mod timeseries;
