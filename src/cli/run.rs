@@ -13,11 +13,9 @@ use crate::analysis::AnalysisError;
 use crate::case::CaseFormat;
 use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
 use crate::output::timeseries::{self, Columns};
-use crate::output::{summary::RunSummary, write_atomic, AtomicFile, OutputDir};
+use crate::output::{summary::RunSummary, write_atomic, write_uncommitted, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{
-    analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv, RunAnalysis,
-};
+use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -160,6 +158,10 @@ fn check_flags(args: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
+fn analysis_failed(e: AnalysisError) -> CliError {
+    CliError::Failed(format!("cannot analyse the run: {e}"))
+}
+
 /// Writes `text` to `name` in `out`.
 fn write_text(out: &OutputDir, name: &str, text: &[u8]) -> Result<(), CliError> {
     let path = out.join(name);
@@ -181,26 +183,34 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         max_period: args.max_period,
         rel_tol: args.period_tol,
     };
+    let spectrum_path = out.join("spectrum.csv");
     let analyse = |rec: &Recorder, end: &RunEnd, wall: f64| {
-        std::thread::scope(|s| -> Result<(RunAnalysis, RunSummary), AnalysisError> {
+        std::thread::scope(|s| {
             let summary =
                 s.spawn(|| RunSummary::new(&case, file.source(), &resolved, &sim, rec, end, wall));
-            let analysis = analyse_run(&sim, rec, test);
+            let analysed = analyse_run(&sim, rec, test).map_err(analysis_failed);
+            // spectrum.csv is written (not yet committed) while the summary thread works.
+            let spectrum = analysed.as_ref().ok().map(|a| {
+                write_uncommitted(&spectrum_path, |w| write_spectrum_csv(w, a))
+                    .map_err(|e| CliError::write(&spectrum_path, e))
+            });
             let summary = summary
                 .join()
                 .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            let analysis = analysis?;
-            let summary = summary?.with_steady_state(analysis.summary.clone());
-            Ok((analysis, summary))
+            let analysis = analysed?;
+            let spectrum = spectrum.expect("analysed")?;
+            let summary = summary
+                .map_err(analysis_failed)?
+                .with_steady_state(analysis.summary.clone());
+            Ok((analysis, summary, spectrum))
         })
-        .map_err(|e| CliError::Failed(format!("cannot analyse the run: {e}")))
     };
     let Streamed {
         rec,
         end,
         wall,
         file: series,
-        post: (analysis, summary),
+        post: (analysis, summary, spectrum),
     } = run_streaming(&sim, &columns, args.format, &out, analyse)?;
 
     let series_path = out.join(args.format.file_name());
@@ -211,9 +221,9 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         let names = columns.names_text();
         write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
     }
-    let path = out.join("spectrum.csv");
-    write_atomic(&path, |w| write_spectrum_csv(w, &analysis))
-        .map_err(|e| CliError::write(&path, e))?;
+    spectrum
+        .commit()
+        .map_err(|e| CliError::write(&spectrum_path, e))?;
     let path = out.join("poincare.csv");
     write_atomic(&path, |w| write_poincare_csv(w, &analysis))
         .map_err(|e| CliError::write(&path, e))?;

@@ -159,13 +159,21 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
+    write_uncommitted(path, fill)?.commit()
+}
+
+/// Writes what `fill` writes into a new [`AtomicFile`] for `path`, to be committed later.
+pub fn write_uncommitted<F>(path: &Path, fill: F) -> io::Result<AtomicFile>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
     let file = AtomicFile::create(path)?;
     {
         let mut w = io::BufWriter::with_capacity(1 << 16, file.file());
         fill(&mut w)?;
         w.flush()?;
     }
-    file.commit()
+    Ok(file)
 }
 
 /// Writes `bytes` to `path` atomically.

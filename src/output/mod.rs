@@ -9,5 +9,5 @@ pub mod stream;
 pub mod summary;
 pub mod timeseries;
 
-pub use atomic::{record_written, write_atomic, write_bytes_atomic, AtomicFile};
+pub use atomic::{record_written, write_atomic, write_bytes_atomic, write_uncommitted, AtomicFile};
 pub use dir::OutputDir;
