@@ -276,19 +276,34 @@ impl Simulation {
         if let Some(pair) = Unrolled::<1, 0, 2>::new(a) {
             return self.run_sized::<12, _, K>(&pair, start, options, sink);
         }
+        self.run_general(start, options, sink)
+    }
+
+    /// Any other assembly, by its number of states, with the sink behind a `dyn` reference:
+    /// the integrator (its largest function, ~100 kB of code each) is compiled once per size
+    /// rather than once per size and sink type — 8 copies instead of 8 per sink in the library,
+    /// again in its unit-test build and in each test crate with a sink of its own — for one
+    /// indirect call per output sample. The unrolled pair above keeps its sink inlined.
+    fn run_general(
+        &self,
+        start: Start,
+        options: &Options,
+        sink: &mut dyn SampleSink,
+    ) -> Result<RunEnd, RunError> {
+        let a = &self.assembly;
         match self.n_states() {
-            0..=12 => self.run_sized::<12, _, K>(a, start, options, sink),
-            13..=16 => self.run_sized::<16, _, K>(a, start, options, sink),
-            17..=24 => self.run_sized::<24, _, K>(a, start, options, sink),
-            25..=32 => self.run_sized::<32, _, K>(a, start, options, sink),
-            33..=48 => self.run_sized::<48, _, K>(a, start, options, sink),
-            49..=64 => self.run_sized::<64, _, K>(a, start, options, sink),
-            65..=96 => self.run_sized::<96, _, K>(a, start, options, sink),
-            _ => self.run_sized::<128, _, K>(a, start, options, sink),
+            0..=12 => self.run_sized::<12, _, _>(a, start, options, sink),
+            13..=16 => self.run_sized::<16, _, _>(a, start, options, sink),
+            17..=24 => self.run_sized::<24, _, _>(a, start, options, sink),
+            25..=32 => self.run_sized::<32, _, _>(a, start, options, sink),
+            33..=48 => self.run_sized::<48, _, _>(a, start, options, sink),
+            49..=64 => self.run_sized::<64, _, _>(a, start, options, sink),
+            65..=96 => self.run_sized::<96, _, _>(a, start, options, sink),
+            _ => self.run_sized::<128, _, _>(a, start, options, sink),
         }
     }
 
-    fn run_sized<const N: usize, S: HybridSystem<N, Mode = Modes>, K: SampleSink>(
+    fn run_sized<const N: usize, S: HybridSystem<N, Mode = Modes>, K: SampleSink + ?Sized>(
         &self,
         system: &S,
         start: Start,
@@ -340,7 +355,7 @@ impl Simulation {
     }
 }
 
-struct Adaptor<'a, K> {
+struct Adaptor<'a, K: ?Sized> {
     assembly: &'a Assembly,
     grid: OutputGrid,
     next: usize,
@@ -349,7 +364,7 @@ struct Adaptor<'a, K> {
     grid_mesh: usize,
 }
 
-impl<K: SampleSink, const N: usize> Observer<N, Modes> for Adaptor<'_, K> {
+impl<K: SampleSink + ?Sized, const N: usize> Observer<N, Modes> for Adaptor<'_, K> {
     #[inline]
     fn next_sample_time(&self) -> f64 {
         if self.next < self.grid.count {
