@@ -6,11 +6,16 @@
 //! `core::fmt` finds those digits with Grisu and a Dragon fallback and then assembles them
 //! through the formatting machinery — most of the time of writing a large `timeseries.csv`.
 //!
-//! [`push_exp`] gets the same shortest digits from the `zmij` crate (Schubfach; the formatter
-//! serde_json uses, so already built with geardyn) and re-assembles them into the `{:e}` layout.
-//! Both produce the shortest digit string that round-trips and, among those, the one closest to
-//! the exact value, so the digits agree; the tests compare the two on millions of random bit
+//! [`push_exp`] gets the same shortest digits as an integer and an exponent from
+//! [`shortest`](super::shortest) (the Schubfach of the `zmij` crate, serde_json's formatter)
+//! and writes them in the `{:e}` layout directly: about 110 instructions a number against 560
+//! for taking zmij's text apart and 1000+ for `core::fmt`. The rare numbers it does not cover
+//! (zero, subnormals, powers of two, non-finite, possible exact ties) take zmij's text. Both
+//! produce the shortest digit string that round-trips and, among those, the one closest to the
+//! exact value, so the digits agree; the tests compare the two on millions of random bit
 //! patterns and on the edge cases (zeros, subnormals, powers of ten, integers, extremes).
+
+use super::shortest::shortest;
 
 /// Appends `x` to `out` exactly as `format!("{x:e}")` would.
 #[inline]
@@ -25,72 +30,77 @@ pub fn push_exp(out: &mut Vec<u8>, x: f64) {
 
 /// Writes `x` in the `{:e}` form into `buf`; returns the length (at most 24).
 ///
-/// Works on zmij's two layouts directly: scientific (`5.2715e-5`, `1e+20`: copied, the `+`
-/// dropped) and fixed (`1947.277`, `0.0231`, `130000000.0`: digits moved behind the first one,
-/// trailing zeros dropped). A number that could be an exact tie goes to [`write_exp_exact`].
+/// The digits and exponent come from [`shortest`] as an integer of 15–17 digits, laid out as
+/// 17 digit bytes (one, then two groups of eight made at once by [`eight_digits`]); the
+/// trailing zeros are counted on those bytes. Zero, subnormals, powers of two, non-finite
+/// numbers and possible exact ties go to [`write_exp_exact`].
 #[inline]
 fn write_exp(buf: &mut [u8; 32], x: f64) -> usize {
-    if !x.is_finite() {
+    let Some((d, q)) = shortest(x) else {
         return write_exp_exact(buf, x);
-    }
-    let mut z = zmij::Buffer::new();
-    let s = z.format_finite(x).as_bytes();
-    let mut src = [0u8; 32];
-    src[..s.len()].copy_from_slice(s);
-    let (len_s, neg) = (s.len(), usize::from(s[0] == b'-'));
-    buf[0] = b'-';
-    let (digits, e10, mut len) = match src[..len_s].iter().position(|&c| c == b'e') {
-        Some(ep) => {
-            buf.copy_from_slice(&src);
-            let digits = ep - neg - usize::from(ep > neg + 1);
-            let sign = src[ep + 1];
-            let mut i = ep + 1 + usize::from(sign == b'-' || sign == b'+');
-            let mut v = 0i32;
-            while i < len_s {
-                v = v * 10 + (src[i] - b'0') as i32;
-                i += 1;
-            }
-            (digits, if sign == b'-' { -v } else { v }, ep)
-        }
-        None => match fixed_layout(buf, &src[..len_s], neg) {
-            Some(r) => r,
-            None => return write_exp_exact(buf, x),
-        },
     };
-    if could_be_midpoint(x.abs(), e10 + 1 - digits as i32) {
+    const E8: u64 = 100_000_000;
+    let total = 15 + usize::from(d >= E8 * E8 / 10) + usize::from(d >= E8 * E8);
+    let (top, mid, low) = (d / (E8 * E8), (d / E8 % E8) as u32, (d % E8) as u32);
+    let (mid_b, low_b) = (eight_digits(mid), eight_digits(low));
+    // Trailing `0` bytes of a group: the last digit is its most significant byte.
+    let zeros = |w: u64| ((w ^ 0x3030_3030_3030_3030).leading_zeros() / 8) as usize;
+    let trailing = match (low, mid) {
+        (1.., _) => zeros(low_b),
+        (0, 1..) => 8 + zeros(mid_b),
+        (0, 0) => 16,
+    };
+    let (n, q) = (total - trailing, q + trailing as i32);
+    if could_be_midpoint(x.abs(), q) {
         return write_exp_exact(buf, x);
     }
+    let mut field = [0u8; 36];
+    field[0] = b'0' + top as u8;
+    field[1..9].copy_from_slice(&mid_b.to_le_bytes());
+    field[9..17].copy_from_slice(&low_b.to_le_bytes());
+    let first = 17 - total;
+    let neg = usize::from(x.is_sign_negative());
+    buf[0] = b'-';
+    buf[neg] = field[first];
+    buf[neg + 1] = b'.';
+    buf[neg + 2..neg + 18].copy_from_slice(&field[first + 1..first + 17]);
+    let mut len = neg + n + usize::from(n > 1);
     buf[len] = b'e';
     len += 1;
-    len + write_int(&mut buf[len..], e10 as i64)
+    len + write_small_exp(&mut buf[len..len + 4], q + n as i32 - 1)
 }
 
-/// `int.frac` → first digit, point, the other significant digits, in `buf` after the sign.
-/// Returns (significant digits, exponent of the first, length written), or `None` for zero.
+/// The eight decimal digits of `v` < 10^8 as ASCII bytes, the first in the lowest byte: split
+/// into halves, quarters and digits in the lanes of one u64 (divisions by multiplication).
 #[inline]
-fn fixed_layout(buf: &mut [u8; 32], s: &[u8], neg: usize) -> Option<(usize, i32, usize)> {
-    let dot = s.iter().position(|&c| c == b'.').unwrap_or(s.len());
-    let (int, frac) = (&s[neg..dot], &s[(dot + 1).min(s.len())..]);
-    let mut digits = [b'0'; 48];
-    let (mut n, e10) = if int != b"0" {
-        digits[..int.len()].copy_from_slice(int);
-        digits[int.len()..int.len() + frac.len()].copy_from_slice(frac);
-        (int.len() + frac.len(), int.len() as i32 - 1)
+fn eight_digits(v: u32) -> u64 {
+    let z = u64::from(v / 10_000) | (u64::from(v % 10_000) << 32);
+    let hundreds = ((z * 10_486) >> 20) & 0x0000_007f_0000_007f;
+    let z = hundreds | ((z - hundreds * 100) << 16);
+    let tens = ((z * 103) >> 10) & 0x000f_000f_000f_000f;
+    let z = tens | ((z - tens * 10) << 8);
+    z | 0x3030_3030_3030_3030
+}
+
+/// Writes a decimal exponent (|e| < 1000) into `out`; returns the length.
+#[inline]
+fn write_small_exp(out: &mut [u8], e: i32) -> usize {
+    out[0] = b'-';
+    let sign = usize::from(e < 0);
+    let a = e.unsigned_abs();
+    if a < 10 {
+        out[sign] = b'0' + a as u8;
+        sign + 1
+    } else if a < 100 {
+        out[sign] = b'0' + (a / 10) as u8;
+        out[sign + 1] = b'0' + (a % 10) as u8;
+        sign + 2
     } else {
-        let z = frac.iter().take_while(|&&c| c == b'0').count();
-        if z == frac.len() {
-            return None;
-        }
-        digits[..frac.len() - z].copy_from_slice(&frac[z..]);
-        (frac.len() - z, -(z as i32) - 1)
-    };
-    while n > 1 && digits[n - 1] == b'0' {
-        n -= 1;
+        out[sign] = b'0' + (a / 100) as u8;
+        out[sign + 1] = b'0' + (a / 10 % 10) as u8;
+        out[sign + 2] = b'0' + (a % 10) as u8;
+        sign + 3
     }
-    buf[neg] = digits[0];
-    buf[neg + 1] = b'.';
-    buf[neg + 2..neg + 26].copy_from_slice(&digits[1..25]);
-    Some((n, e10, neg + if n > 1 { n + 1 } else { 1 }))
 }
 
 /// Writes `x` in the `{:e}` form into `buf`; returns the length (at most 24). Handles every
