@@ -167,137 +167,9 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let tvms = energy.as_ref().map(|e| e.tvms(n));
     let exact_energy = matches!(model_of(&case), StiffnessModel::Table(_)) && tvms.is_some();
 
-    // stiffness.csv
-    let mut csv = String::from("mesh_fraction,k_total");
-    if let Some(t) = &tvms {
-        if !exact_energy {
-            csv.push_str(",k_energy");
-        }
-        for p in 1..=t.pairs.len() {
-            write!(csv, ",pair{p}_k,pair{p}_hertz").unwrap();
-            for g in ["pinion", "gear"] {
-                for c in ["bending", "shear", "axial", "fillet"] {
-                    write!(csv, ",pair{p}_{g}_{c}").unwrap();
-                }
-            }
-        }
-    }
-    csv.push('\n');
-    for i in 0..=n {
-        let u = i as f64 / n as f64;
-        let j = i % n; // u = 1 repeats u = 0
-        let k = match &tvms {
-            Some(t) if exact_energy => t.k_total[j],
-            _ => model_of(&case).stiffness(u - u.floor()),
-        };
-        write!(csv, "{u},{k:e}").unwrap();
-        if let Some(t) = &tvms {
-            if !exact_energy {
-                write!(csv, ",{:e}", t.k_total[j]).unwrap();
-            }
-            for p in &t.pairs {
-                write!(csv, ",{:e}", p.k[j]).unwrap();
-                let on = p.in_contact[j];
-                let cell = |v: f64| if on { format!("{v:e}") } else { String::new() };
-                write!(csv, ",{}", cell(p.hertz[j])).unwrap();
-                for g in 0..2 {
-                    for v in [
-                        p.bending[g][j],
-                        p.shear[g][j],
-                        p.axial[g][j],
-                        p.fillet[g][j],
-                    ] {
-                        write!(csv, ",{}", cell(v)).unwrap();
-                    }
-                }
-            }
-        }
-        csv.push('\n');
-    }
-
-    // The figure.
+    let csv = stiffness_csv(&case, tvms.as_ref(), n, exact_energy);
     let s = summarize(&case, tvms.as_ref());
-    let d = s.contact_ratio - 1.0;
-    let (x, y) = exact_curve(model_of(&case), 2000);
-    let label = |c: &Case| {
-        let what = match model_of(c).name() {
-            "table" if c.energy.is_some() => "energy",
-            name => name,
-        };
-        format!("{} ({what})", c.name)
-    };
-    let mut fig = Figure::new(
-        format!(
-            "Mesh stiffness over one mesh cycle, contact ratio ε = {:.4}",
-            s.contact_ratio
-        ),
-        "mesh fraction u [-] (u = 0: a tooth pair enters contact)",
-        "mesh stiffness k [N/m]",
-    )
-    .with_x_range(0.0, 1.0)
-    .with_size(1000, 640)
-    .with_legend(Legend::Auto);
-    let mut colour = 0;
-    let mut next = || {
-        colour += 1;
-        colour - 1
-    };
-    let total = Series::line(label(&case), x, y).color(next());
-    if let Some(t) = &tvms {
-        let pair = |p: usize| -> Vec<f64> {
-            (0..=n)
-                .map(|i| match (p, i == n) {
-                    // At u = 1 the entering pair has moved one base pitch: it is pair 2 at u = 0.
-                    (0, true) => t.pairs[1].k[0],
-                    (1, true) => f64::NAN,
-                    _ if t.pairs[p].in_contact[i] => t.pairs[p].k[i],
-                    _ => f64::NAN,
-                })
-                .collect()
-        };
-        let u: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
-        fig = fig
-            .with_series(
-                Series::line("one tooth pair, entering at u = 0", u.clone(), pair(0)).color(next()),
-            )
-            .with_series(
-                Series::line("the pair ahead, leaving at u = ε − 1", u, pair(1)).color(next()),
-            );
-    }
-    fig = fig.with_series(total); // on top of its pairs
-    if let Some(o) = &other {
-        let (ox, oy) = exact_curve(model_of(o), 2000);
-        fig = fig.with_series(Series::line(label(o), ox, oy).color(6));
-    }
-    let c = next();
-    fig = fig
-        .with_series(
-            Series::line(
-                format!("mean k̄ = {:.1} MN/m", s.mean * 1e-6),
-                vec![0.0, 1.0],
-                vec![s.mean, s.mean],
-            )
-            .color(c),
-        )
-        .with_series(
-            Series::line(
-                format!(
-                    "zone means: double-tooth {:.1}, single-tooth {:.1} MN/m",
-                    s.double * 1e-6,
-                    s.single * 1e-6
-                ),
-                vec![0.0, d, f64::NAN, d, 1.0],
-                vec![s.double, s.double, f64::NAN, s.single, s.single],
-            )
-            .color(c + 1),
-        );
-
-    // From zero, so that the curves' proportions show and the legend has room below them.
-    let top = other
-        .as_ref()
-        .map_or(s.max, |o| summarize(o, None).max.max(s.max));
-    fig = fig.with_y_range(0.0, 1.06 * top);
-
+    let fig = stiffness_figure(&case, other.as_ref(), tvms.as_ref(), n, &s);
     let out = prepare_out(&args.out, "stiffness")?;
     let path = out.join("stiffness.csv");
     write_atomic(&path, |w| w.write_all(csv.as_bytes())).map_err(|e| CliError::write(&path, e))?;
@@ -325,4 +197,150 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         args.out.display()
     ));
     Ok(())
+}
+
+/// `NAME (model)`: a case and the stiffness model it uses (`energy` for an energy case's table).
+fn label(c: &Case) -> String {
+    let what = match model_of(c).name() {
+        "table" if c.energy.is_some() => "energy",
+        name => name,
+    };
+    format!("{} ({what})", c.name)
+}
+
+/// `stiffness.csv`: `mesh_fraction`, `k_total` and, for an energy case, each tooth pair's
+/// stiffness and its parts; `n` intervals of the mesh cycle.
+fn stiffness_csv(case: &Case, tvms: Option<&EnergyTvms>, n: usize, exact_energy: bool) -> String {
+    let mut csv = String::from("mesh_fraction,k_total");
+    if let Some(t) = &tvms {
+        if !exact_energy {
+            csv.push_str(",k_energy");
+        }
+        for p in 1..=t.pairs.len() {
+            write!(csv, ",pair{p}_k,pair{p}_hertz").unwrap();
+            for g in ["pinion", "gear"] {
+                for c in ["bending", "shear", "axial", "fillet"] {
+                    write!(csv, ",pair{p}_{g}_{c}").unwrap();
+                }
+            }
+        }
+    }
+    csv.push('\n');
+    for i in 0..=n {
+        let u = i as f64 / n as f64;
+        let j = i % n; // u = 1 repeats u = 0
+        let k = match &tvms {
+            Some(t) if exact_energy => t.k_total[j],
+            _ => model_of(case).stiffness(u - u.floor()),
+        };
+        write!(csv, "{u},{k:e}").unwrap();
+        if let Some(t) = &tvms {
+            if !exact_energy {
+                write!(csv, ",{:e}", t.k_total[j]).unwrap();
+            }
+            for p in &t.pairs {
+                write!(csv, ",{:e}", p.k[j]).unwrap();
+                let on = p.in_contact[j];
+                let cell = |v: f64| if on { format!("{v:e}") } else { String::new() };
+                write!(csv, ",{}", cell(p.hertz[j])).unwrap();
+                for g in 0..2 {
+                    for v in [
+                        p.bending[g][j],
+                        p.shear[g][j],
+                        p.axial[g][j],
+                        p.fillet[g][j],
+                    ] {
+                        write!(csv, ",{}", cell(v)).unwrap();
+                    }
+                }
+            }
+        }
+        csv.push('\n');
+    }
+
+    csv
+}
+
+/// The stiffness curve of `case` over one mesh cycle with, for an energy case, its two tooth
+/// pairs; the zone means and the mean; and `other`'s curve when given.
+fn stiffness_figure(
+    case: &Case,
+    other: Option<&Case>,
+    tvms: Option<&EnergyTvms>,
+    n: usize,
+    s: &CurveSummary,
+) -> Figure {
+    let d = s.contact_ratio - 1.0;
+    let (x, y) = exact_curve(model_of(case), 2000);
+    let mut fig = Figure::new(
+        format!(
+            "Mesh stiffness over one mesh cycle, contact ratio ε = {:.4}",
+            s.contact_ratio
+        ),
+        "mesh fraction u [-] (u = 0: a tooth pair enters contact)",
+        "mesh stiffness k [N/m]",
+    )
+    .with_x_range(0.0, 1.0)
+    .with_size(1000, 640)
+    .with_legend(Legend::Auto);
+    let mut colour = 0;
+    let mut next = || {
+        colour += 1;
+        colour - 1
+    };
+    let total = Series::line(label(case), x, y).color(next());
+    if let Some(t) = tvms {
+        let pair = |p: usize| -> Vec<f64> {
+            (0..=n)
+                .map(|i| match (p, i == n) {
+                    // At u = 1 the entering pair has moved one base pitch: it is pair 2 at u = 0.
+                    (0, true) => t.pairs[1].k[0],
+                    (1, true) => f64::NAN,
+                    _ if t.pairs[p].in_contact[i] => t.pairs[p].k[i],
+                    _ => f64::NAN,
+                })
+                .collect()
+        };
+        let u: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+        fig = fig
+            .with_series(
+                Series::line("one tooth pair, entering at u = 0", u.clone(), pair(0)).color(next()),
+            )
+            .with_series(
+                Series::line("the pair ahead, leaving at u = ε − 1", u, pair(1)).color(next()),
+            );
+    }
+    fig = fig.with_series(total); // on top of its pairs
+    if let Some(o) = other {
+        let (ox, oy) = exact_curve(model_of(o), 2000);
+        fig = fig.with_series(Series::line(label(o), ox, oy).color(6));
+    }
+    let c = next();
+    fig = fig
+        .with_series(
+            Series::line(
+                format!("mean k̄ = {:.1} MN/m", s.mean * 1e-6),
+                vec![0.0, 1.0],
+                vec![s.mean, s.mean],
+            )
+            .color(c),
+        )
+        .with_series(
+            Series::line(
+                format!(
+                    "zone means: double-tooth {:.1}, single-tooth {:.1} MN/m",
+                    s.double * 1e-6,
+                    s.single * 1e-6
+                ),
+                vec![0.0, d, f64::NAN, d, 1.0],
+                vec![s.double, s.double, f64::NAN, s.single, s.single],
+            )
+            .color(c + 1),
+        );
+
+    // From zero, so that the curves' proportions show and the legend has room below them.
+    let top = other.map_or(s.max, |o| summarize(o, None).max.max(s.max));
+    fig = fig.with_y_range(0.0, 1.06 * top);
+
+    fig
 }
