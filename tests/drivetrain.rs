@@ -371,19 +371,7 @@ fn runup_settles_at_the_analytic_operating_point() {
 /// (commit f52a4ff; see the file's first line for the command).
 fn pair_v1_reference(name: &str) -> Vec<(f64, f64, i8)> {
     let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
-        .map(|l| {
-            let v: Vec<&str> = l.split(',').collect();
-            (
-                v[0].parse().unwrap(),
-                v[1].parse().unwrap(),
-                v[2].parse().unwrap(),
-            )
-        })
-        .collect()
+    common::reference_rows(&std::fs::read_to_string(&path).unwrap(), "t")
 }
 
 fn pair_run(sets: &[&str]) -> Recorder {

@@ -8,22 +8,13 @@
 //! Regenerate the reference with
 //! `python3 bench/scipy_baseline.py --reference --rho1 3e-3 --out ref.csv` and keep every 8th row.
 
+mod common;
+
 use geardyn::case::CaseFile;
 use geardyn::simulation::{Recorder, Simulation};
 
 fn reference() -> Vec<(usize, f64, f64)> {
-    let text = include_str!("data/scipy_rho1_3mm_dte.csv");
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with('k'))
-        .map(|l| {
-            let v: Vec<&str> = l.split(',').collect();
-            (
-                v[0].parse().unwrap(),
-                v[1].parse().unwrap(),
-                v[2].parse().unwrap(),
-            )
-        })
-        .collect()
+    common::reference_rows(include_str!("data/scipy_rho1_3mm_dte.csv"), "k")
 }
 
 fn geardyn_dte(sets: &[&str]) -> Recorder {

@@ -76,3 +76,27 @@ pub fn conservative(mut pair: GearPair) -> GearPair {
     };
     pair
 }
+
+/// The rows of a committed three-column CSV reference: lines starting with `#` (provenance)
+/// and the header (starting with `header`) skipped, each row's columns parsed as `A`, `B`, `C`.
+pub fn reference_rows<A, B, C>(text: &str, header: &str) -> Vec<(A, B, C)>
+where
+    A: std::str::FromStr,
+    B: std::str::FromStr,
+    C: std::str::FromStr,
+    A::Err: std::fmt::Debug,
+    B::Err: std::fmt::Debug,
+    C::Err: std::fmt::Debug,
+{
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with(header))
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (
+                v[0].parse().unwrap(),
+                v[1].parse().unwrap(),
+                v[2].parse().unwrap(),
+            )
+        })
+        .collect()
+}
