@@ -1,11 +1,14 @@
-//! geardyn: nonlinear lateral–torsional dynamics of a spur-gear pair with mass eccentricity,
-//! backlash and time-varying mesh stiffness.
+//! geardyn: nonlinear lateral–torsional dynamics of spur-gear pairs and drivetrains with mass
+//! eccentricity, backlash and time-varying mesh stiffness — the command line, the plots and
+//! the studies on top of the engine, [`geardyn_core`].
 //!
 //! The modules follow the physics, from the tooth to the report:
 //! [`geometry`] (involute pair) → [`mesh`] (stiffness, damping, backlash contact) →
-//! [`dynamics`] (equations of motion) → [`integrator`] (event-aware time stepping) →
-//! [`simulation`] (a run on the output grid) → [`analysis`] → [`output`]; [`case`] reads and
-//! validates case files; [`study`] runs the paper's study and writes its report.
+//! [`dynamics`] / [`drivetrain`] (equations of motion) → [`integrator`] (event-aware time
+//! stepping) → [`simulation`] (a run on the output grid) → [`analysis`] → [`output`] (tables
+//! from the core, figures here); [`case`] reads and validates case files; [`sweep`] runs
+//! parameter grids; [`study`] runs the paper's study and writes its report; [`cli`] is the
+//! `geardyn` command. Every engine module is re-exported from the core under its own name.
 #![warn(missing_docs)]
 // `!(x > 0.0)` is how NaN is rejected together with the out-of-range values; index loops over
 // fixed-size state arrays read like the formulas; solver entry points take many scalars.
@@ -15,15 +18,11 @@
     clippy::too_many_arguments
 )]
 
-pub mod analysis;
-pub mod case;
+pub use geardyn_core::{
+    analysis, case, drivetrain, dynamics, geometry, integrator, mesh, simulation,
+};
+
 pub mod cli;
-pub mod drivetrain;
-pub mod dynamics;
-pub mod geometry;
-pub mod integrator;
-pub mod mesh;
 pub mod output;
-pub mod simulation;
 pub mod study;
 pub mod sweep;

@@ -24,20 +24,24 @@ pub struct Args {
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     // Checked first; a refused merge removes the folder again if it created it (OutputDir's drop).
     let out = prepare_out(&args.out, "merge")?;
-    let failed =
-        crate::sweep::merge(&args.dirs, out.path(), !args.no_plots).map_err(|e| match e {
-            crate::sweep::SweepError::Mismatch(m) => CliError::Flag {
-                flag: "DIR",
-                value: args
-                    .dirs
-                    .iter()
-                    .map(|d| d.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                reason: m,
-            },
-            e => CliError::Failed(e.to_string()),
-        })?;
+    let failed = crate::sweep::merge(
+        &args.dirs,
+        out.path(),
+        (!args.no_plots).then_some(crate::sweep::plots as crate::sweep::PlotHook),
+    )
+    .map_err(|e| match e {
+        crate::sweep::SweepError::Mismatch(m) => CliError::Flag {
+            flag: "DIR",
+            value: args
+                .dirs
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+            reason: m,
+        },
+        e => CliError::Failed(e.to_string()),
+    })?;
     finish_out(out)?;
     report(format_args!(
         "geardyn merge: {} folders → {}",

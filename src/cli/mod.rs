@@ -12,6 +12,7 @@ mod paper;
 mod run;
 mod stiffness;
 mod sweep;
+mod values;
 
 use crate::case::{Case, CaseError, CaseFile};
 use crate::integrator::IntegrationError;

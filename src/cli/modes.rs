@@ -17,6 +17,7 @@ use crate::analysis::campbell::Campbell;
 use crate::case::{Case, CaseFormat};
 use crate::drivetrain::{Assembly, NaturalMode};
 use crate::dynamics::STATE_NAMES;
+use crate::output::plot::{Figure, Legend, Series};
 use crate::output::write_atomic;
 use serde_json::{json, Map, Value};
 use std::path::PathBuf;
@@ -186,7 +187,7 @@ fn campbell(args: &Args, a: &Assembly, range: (f64, f64)) -> Result<(), CliError
         Ok(())
     })
     .map_err(|e| CliError::write(&path, e))?;
-    c.figure()
+    campbell_figure(&c)
         .save(&out.join("campbell"))
         .map_err(|e| CliError::Failed(format!("cannot draw the Campbell diagram: {e}")))?;
     for x in &c.crossings {
@@ -214,4 +215,51 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     }
     print_table(&case, &a, &modes);
     Ok(())
+}
+
+/// The Campbell diagram as a figure: horizontal lines at the natural frequencies, one line per mesh
+/// order, markers at the crossings.
+fn campbell_figure(c: &Campbell) -> Figure {
+    let (a, b) = (c.from_rpm, c.to_rpm);
+    let top = c
+        .lines
+        .iter()
+        .map(|l| l.hz_per_rpm * b)
+        .chain(c.frequencies_hz.iter().copied())
+        .fold(0.0f64, f64::max);
+    let f_max = c
+        .frequencies_hz
+        .iter()
+        .copied()
+        .filter(|&f| f <= top)
+        .fold(0.0f64, f64::max)
+        .max(c.lines.iter().map(|l| l.hz_per_rpm * b).fold(0.0, f64::max));
+    let mut fig = Figure::new(
+        "Campbell diagram: natural frequencies and mesh orders",
+        "speed of the driving body [rpm]",
+        "frequency [Hz]",
+    )
+    .with_x_range(a, b)
+    .with_y_range(0.0, 1.05 * f_max)
+    .with_legend(Legend::Right);
+    for (i, f) in c.frequencies_hz.iter().enumerate() {
+        let label = if i == 0 { "natural frequencies" } else { "" };
+        fig = fig.with_series(Series::line(label, vec![a, b], vec![*f, *f]).color(7));
+    }
+    for (j, l) in c.lines.iter().enumerate() {
+        fig = fig.with_series(
+            Series::line(
+                format!("{}×f_m {}", l.order, l.mesh),
+                vec![a, b],
+                vec![l.hz_per_rpm * a, l.hz_per_rpm * b],
+            )
+            .color(j),
+        );
+    }
+    let (x, y): (Vec<f64>, Vec<f64>) = c
+        .crossings
+        .iter()
+        .map(|c| (c.speed_rpm, c.frequency_hz))
+        .unzip();
+    fig.with_series(Series::markers("crossings", x, y).color(3))
 }

@@ -16,8 +16,9 @@ use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
 use crate::output::timeseries::{self, Columns};
 use crate::output::{summary::RunSummary, write_atomic, write_uncommitted, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
+use crate::sweep::single::{analyse_run, write_poincare_csv, write_spectrum_csv};
 use crate::sweep::steady::{PeriodTest, Section};
+use crate::sweep::write_run_plots;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -30,7 +31,7 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Poincaré section: once per mesh period, pinion or gear revolution.
-    #[arg(long, value_enum, default_value = "mesh")]
+    #[arg(long, default_value = "mesh", value_parser = super::values::section())]
     section: Section,
     /// Relative part of the period tolerance, × the spread of δ and δ̇ over the section (added to
     /// a noise floor of 10 × the integrator's tolerance).
@@ -48,7 +49,7 @@ pub struct Args {
     force: bool,
     /// Time-series format: csv (text) or npy (float64 rows × columns, with
     /// timeseries.columns.txt; 8 bytes a number, no formatting — the fast path for long runs).
-    #[arg(long, value_enum, default_value = "csv")]
+    #[arg(long, default_value = "csv", value_parser = super::values::format())]
     format: Format,
 }
 

@@ -66,7 +66,7 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     transient_periods: Option<u32>,
     /// Poincaré section: once per mesh period, pinion or gear revolution.
-    #[arg(long, value_enum, default_value = "mesh")]
+    #[arg(long, default_value = "mesh", value_parser = super::values::section())]
     section: Section,
     /// Relative part of the period tolerance, × the spread of δ and δ̇ over the section (added to
     /// a noise floor of 10 × the integrator's tolerance).
@@ -295,7 +295,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             resume: args.resume,
             threads: args.threads,
             limit: None,
-            plots: !args.no_plots,
+            plots: (!args.no_plots).then_some(crate::sweep::plots as crate::sweep::PlotHook),
         },
         &|_| bar.inc(1),
     )

@@ -98,59 +98,6 @@ impl Campbell {
             crossings,
         }
     }
-
-    /// The diagram as a figure: horizontal lines at the natural frequencies, one line per mesh
-    /// order, markers at the crossings.
-    pub fn figure(&self) -> crate::output::plot::Figure {
-        use crate::output::plot::{Figure, Legend, Series};
-        let (a, b) = (self.from_rpm, self.to_rpm);
-        let top = self
-            .lines
-            .iter()
-            .map(|l| l.hz_per_rpm * b)
-            .chain(self.frequencies_hz.iter().copied())
-            .fold(0.0f64, f64::max);
-        let f_max = self
-            .frequencies_hz
-            .iter()
-            .copied()
-            .filter(|&f| f <= top)
-            .fold(0.0f64, f64::max)
-            .max(
-                self.lines
-                    .iter()
-                    .map(|l| l.hz_per_rpm * b)
-                    .fold(0.0, f64::max),
-            );
-        let mut fig = Figure::new(
-            "Campbell diagram: natural frequencies and mesh orders",
-            "speed of the driving body [rpm]",
-            "frequency [Hz]",
-        )
-        .with_x_range(a, b)
-        .with_y_range(0.0, 1.05 * f_max)
-        .with_legend(Legend::Right);
-        for (i, f) in self.frequencies_hz.iter().enumerate() {
-            let label = if i == 0 { "natural frequencies" } else { "" };
-            fig = fig.with_series(Series::line(label, vec![a, b], vec![*f, *f]).color(7));
-        }
-        for (j, l) in self.lines.iter().enumerate() {
-            fig = fig.with_series(
-                Series::line(
-                    format!("{}×f_m {}", l.order, l.mesh),
-                    vec![a, b],
-                    vec![l.hz_per_rpm * a, l.hz_per_rpm * b],
-                )
-                .color(j),
-            );
-        }
-        let (x, y): (Vec<f64>, Vec<f64>) = self
-            .crossings
-            .iter()
-            .map(|c| (c.speed_rpm, c.frequency_hz))
-            .unzip();
-        fig.with_series(Series::markers("crossings", x, y).color(3))
-    }
 }
 
 #[cfg(test)]

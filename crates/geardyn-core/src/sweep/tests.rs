@@ -312,7 +312,7 @@ fn shards_merged_equal_the_unsharded_sweep_byte_for_byte() {
     }
     let merged = tempfile::tempdir().unwrap();
     let dirs: Vec<PathBuf> = parts.iter().map(|p| p.path().to_path_buf()).collect();
-    assert_eq!(merge(&dirs, merged.path(), false).unwrap(), 0);
+    assert_eq!(merge(&dirs, merged.path(), None).unwrap(), 0);
     for f in ["points.csv", "poincare.csv"] {
         assert_eq!(
             bytes(whole.path(), f),
@@ -328,7 +328,7 @@ fn shards_merged_equal_the_unsharded_sweep_byte_for_byte() {
         24
     );
     // A missing shard is refused.
-    assert!(merge(&dirs[..2], merged.path(), false).is_err());
+    assert!(merge(&dirs[..2], merged.path(), None).is_err());
 }
 
 #[test]
@@ -528,7 +528,9 @@ fn an_unloaded_pair_started_at_rest_never_touches_a_flank_no_contact() {
 fn a_drivetrains_period_search_covers_every_mesh_and_eccentric_gear() {
     use super::steady::PeriodContext;
     let longest = |name: &str, sets: &[&str]| {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(name);
         let mut f = crate::case::CaseFile::read(&path).unwrap();
         for s in sets {
             f.set(s).unwrap();

@@ -33,7 +33,7 @@ pub const QUEUE: usize = 64;
 const WRITE_CHUNK: usize = 1 << 17;
 
 /// A file format of the time series.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// `timeseries.csv`: text, shortest round-trip numbers.
     Csv,
@@ -42,6 +42,15 @@ pub enum Format {
 }
 
 impl Format {
+    /// Every format, in the order of `--format`'s list.
+    pub const ALL: [Format; 2] = [Format::Csv, Format::Npy];
+    /// Name of the format (`csv`, `npy`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Npy => "npy",
+        }
+    }
     /// File name of the time series.
     pub fn file_name(self) -> &'static str {
         match self {

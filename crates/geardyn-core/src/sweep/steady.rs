@@ -54,7 +54,7 @@ use crate::simulation::{SampleRef, SampleSink, Simulation};
 use serde::{Deserialize, Serialize};
 
 /// When the Poincaré section samples the state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Section {
     /// Once per mesh period T_m.
@@ -66,6 +66,16 @@ pub enum Section {
 }
 
 impl Section {
+    /// Every section, in the order of `--section`'s list.
+    pub const ALL: [Section; 3] = [Section::Mesh, Section::Pinion, Section::Gear];
+    /// What the section samples, for a help text.
+    pub fn help(self) -> &'static str {
+        match self {
+            Section::Mesh => "once per mesh period T_m",
+            Section::Pinion => "once per pinion revolution (z1 mesh periods)",
+            Section::Gear => "once per gear revolution (z2 mesh periods)",
+        }
+    }
     /// Section period in mesh periods for a pair with `z1`, `z2` teeth.
     pub fn mesh_periods(self, z1: u32, z2: u32) -> u32 {
         match self {

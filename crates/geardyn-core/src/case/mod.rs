@@ -55,7 +55,7 @@ use std::path::Path;
 use toml::{Table, Value};
 
 /// The text of `cases/paper.toml`, compiled in.
-pub const PAPER_TOML: &str = include_str!("../../cases/paper.toml");
+pub const PAPER_TOML: &str = include_str!("../../../../cases/paper.toml");
 
 /// A case file as written (plus `--set` overrides): a raw TOML table whose sections and keys are
 /// known, but whose values are not yet checked.

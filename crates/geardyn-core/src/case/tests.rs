@@ -285,7 +285,7 @@ fn energy_file() -> CaseFile {
     CaseFile::parse(PAPER_ENERGY_TOML, "cases/paper-energy.toml").unwrap()
 }
 
-const PAPER_ENERGY_TOML: &str = include_str!("../../cases/paper-energy.toml");
+const PAPER_ENERGY_TOML: &str = include_str!("../../../../cases/paper-energy.toml");
 
 /// A stiffness CSV in a temporary folder, and the paper case pointing at it.
 fn table_file(csv: &str, switches: &str) -> (tempfile::TempDir, CaseFile) {
@@ -867,28 +867,34 @@ fn fourier_fit_keeps_the_mean_of_the_model_it_fits() {
 // The drivetrain format (the README's case-file table), the key table, warnings.
 
 const CASE_FILES: &[(&str, &str)] = &[
-    ("cases/paper.toml", include_str!("../../cases/paper.toml")),
+    (
+        "cases/paper.toml",
+        include_str!("../../../../cases/paper.toml"),
+    ),
     (
         "cases/paper-energy.toml",
-        include_str!("../../cases/paper-energy.toml"),
+        include_str!("../../../../cases/paper-energy.toml"),
     ),
     (
         "cases/paper-drivetrain.toml",
-        include_str!("../../cases/paper-drivetrain.toml"),
+        include_str!("../../../../cases/paper-drivetrain.toml"),
     ),
     (
         "cases/pair-17-38.toml",
-        include_str!("../../cases/pair-17-38.toml"),
+        include_str!("../../../../cases/pair-17-38.toml"),
     ),
     (
         "cases/paper-pi.toml",
-        include_str!("../../cases/paper-pi.toml"),
+        include_str!("../../../../cases/paper-pi.toml"),
     ),
     (
         "cases/two-stage.toml",
-        include_str!("../../cases/two-stage.toml"),
+        include_str!("../../../../cases/two-stage.toml"),
     ),
-    ("cases/runup.toml", include_str!("../../cases/runup.toml")),
+    (
+        "cases/runup.toml",
+        include_str!("../../../../cases/runup.toml"),
+    ),
 ];
 
 fn case_file(name: &str) -> CaseFile {
@@ -1308,7 +1314,7 @@ fn pair_commands_refuse_a_drivetrain_case() {
 
 /// The paper drivetrain with `edit` applied to its text (a replacement, or text appended).
 fn drivetrain_text(edits: &[(&str, &str)]) -> String {
-    let mut text = include_str!("../../cases/paper-drivetrain.toml").to_string();
+    let mut text = include_str!("../../../../cases/paper-drivetrain.toml").to_string();
     for (from, to) in edits {
         if from.is_empty() {
             text.push_str(to);
@@ -1403,7 +1409,7 @@ fn bad_drivetrain_inputs_name_the_key() {
 /// The README's key table is the one the key table generates.
 #[test]
 fn readme_key_table_is_generated_from_the_key_table() {
-    let readme = include_str!("../../README.md");
+    let readme = include_str!("../../../../README.md");
     let begin = "<!-- keys:begin -->";
     let end = "<!-- keys:end -->";
     let (_, rest) = readme
@@ -1422,7 +1428,7 @@ fn readme_key_table_is_generated_from_the_key_table() {
 #[test]
 #[ignore]
 fn write_readme_key_table() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
     let readme = std::fs::read_to_string(path).unwrap();
     let (head, rest) = readme.split_once("<!-- keys:begin -->").unwrap();
     let (_, tail) = rest.split_once("<!-- keys:end -->").unwrap();

@@ -347,7 +347,7 @@ mod tests {
         }
         let merged = tempfile::tempdir().unwrap();
         let dirs: Vec<PathBuf> = parts.iter().map(|p| p.path().to_path_buf()).collect();
-        assert_eq!(merge(&dirs, merged.path(), false).unwrap(), 4);
+        assert_eq!(merge(&dirs, merged.path(), None).unwrap(), 4);
         for f in ["points.parquet", "poincare.parquet"] {
             let (a, b) = (whole.path().join(f), merged.path().join(f));
             assert_eq!(read_parquet(&a), read_parquet(&b), "{f}: content differs");
