@@ -1,6 +1,7 @@
 //! geardyn: nonlinear lateral–torsional dynamics of spur-gear pairs and drivetrains with mass
-//! eccentricity, backlash and time-varying mesh stiffness — the command line, the plots and
-//! the studies on top of the engine, [`geardyn_core`].
+//! eccentricity, backlash and time-varying mesh stiffness — the `geardyn` command line on top
+//! of the engine ([`geardyn_core`]), the figures ([`geardyn_plot`]) and the studies
+//! ([`geardyn_study`]).
 //!
 //! The modules follow the physics, from the tooth to the report:
 //! [`geometry`] (involute pair) → [`mesh`] (stiffness, damping, backlash contact) →
@@ -22,7 +23,8 @@ pub use geardyn_core::{
     analysis, case, drivetrain, dynamics, geometry, integrator, mesh, simulation,
 };
 
+pub use geardyn_study as study;
+
 pub mod cli;
 pub mod output;
-pub mod study;
 pub mod sweep;

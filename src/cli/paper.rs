@@ -34,7 +34,7 @@ pub struct Args {
     set: Vec<String>,
     /// Window of each family: whole revolutions of the eccentric gear (the paper's claims need
     /// them) or `simulation.duration` exactly.
-    #[arg(long, value_enum, default_value = "whole-revolutions")]
+    #[arg(long, default_value = "whole-revolutions", value_parser = super::values::window())]
     window: WindowPolicy,
 }
 

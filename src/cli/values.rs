@@ -2,6 +2,7 @@
 //! derive, so their names and help texts come from the types themselves.
 
 use crate::output::stream::Format;
+use crate::study::paper::WindowPolicy;
 use crate::sweep::steady::Section;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 
@@ -23,6 +24,17 @@ pub(crate) fn format() -> impl TypedValueParser<Value = Format> {
         Format::ALL
             .into_iter()
             .find(|f| f.name() == n)
+            .expect("clap checked the name")
+    })
+}
+
+/// `--window whole-revolutions|as-given`.
+pub(crate) fn window() -> impl TypedValueParser<Value = WindowPolicy> {
+    let names = WindowPolicy::ALL.map(|w| PossibleValue::new(w.name()).help(w.help()));
+    PossibleValuesParser::new(names).map(|n| {
+        WindowPolicy::ALL
+            .into_iter()
+            .find(|w| w.name() == n)
             .expect("clap checked the name")
     })
 }

@@ -1,10 +1,6 @@
 //! Parameter sweeps: the core's engine ([`geardyn_core::sweep`], re-exported here) and the
-//! figures drawn from its tables.
+//! figures drawn from a run and from a sweep's tables ([`geardyn_plot`]).
 
 pub use geardyn_core::sweep::*;
-
-mod run_plots;
-mod table_plots;
-
-pub use run_plots::write_run_plots;
-pub use table_plots::plots;
+pub use geardyn_plot::run::write_run_plots;
+pub use geardyn_plot::sweep::plots;

@@ -608,7 +608,7 @@ fn save_both<R: Render>(r: &R, size: (u32, u32), stem: &Path) -> Result<[PathBuf
         })?;
     }
     for (path, bytes) in [(&svg_path, svg.as_bytes()), (&png_path, png.as_slice())] {
-        crate::output::write_bytes_atomic(path, bytes).map_err(|source| PlotError::Io {
+        geardyn_core::output::write_bytes_atomic(path, bytes).map_err(|source| PlotError::Io {
             path: path.clone(),
             source,
         })?;

@@ -1,9 +1,9 @@
 //! The figures of one recorded run (`geardyn run --plots`): DTE time history, spectrum, phase
 //! portrait and Poincaré map, from the core's [`RunAnalysis`].
 
-use crate::output::plot::{Figure, Legend, Panels, PlotError, Series, Style};
-use crate::simulation::Recorder;
-use crate::sweep::single::RunAnalysis;
+use crate::figure::{Figure, Legend, Panels, PlotError, Series, Style};
+use geardyn_core::simulation::Recorder;
+use geardyn_core::sweep::single::RunAnalysis;
 use std::path::Path;
 
 /// Writes `time_history`, `spectrum`, `phase_portrait` and `poincare_map` (.svg and .png).

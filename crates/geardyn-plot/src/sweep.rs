@@ -1,8 +1,8 @@
 //! The figures of a finished sweep folder, drawn from its `sweep.json`, `points.csv` and
 //! `poincare.csv`.
 
-use crate::output::plot::{Figure, Heatmap, Legend, Series, Style};
-use crate::sweep::{read_table, Manifest};
+use crate::figure::{Figure, Heatmap, Legend, Series, Style};
+use geardyn_core::sweep::{read_table, Manifest};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -22,7 +22,7 @@ pub(crate) fn label_of(key: &str) -> String {
         return key.to_string();
     };
     let section = path.split('.').next_back().unwrap_or(path);
-    let Some(spec) = crate::case::schema::key_def(path, name) else {
+    let Some(spec) = geardyn_core::case::schema::key_def(path, name) else {
         return key.to_string();
     };
     let what = spec.what.strip_prefix("the ").unwrap_or(spec.what);
@@ -74,7 +74,7 @@ pub fn plots(dir: &Path) -> Result<(), String> {
         let p2p = pts.numbers("dte_p2p");
         let regime = pts.texts("regime");
         let status = pts.texts("status");
-        let cats = crate::analysis::ImpactRegime::ALL.map(|r| r.name());
+        let cats = geardyn_core::analysis::ImpactRegime::ALL.map(|r| r.name());
         // Plot axes must increase.
         let mut sx = x1.clone();
         sx.sort_by(f64::total_cmp);

@@ -22,12 +22,12 @@
 //! Each claim is judged by a pure function of the numbers ([`judge_claim1`], [`judge_claim2`],
 //! [`judge_claim3`]) against the [`Tolerances`], which the report states.
 
-use crate::analysis::{amplitude_spectrum, AnalysisError, SignalStats, Spectrum, Window};
-use crate::case::{Case, CaseError, CaseFile};
-use crate::drivetrain::Assembly;
-use crate::dynamics::DerivedQuantities;
-use crate::mesh::Contact;
-use crate::simulation::{Recorder, Simulation};
+use geardyn_core::analysis::{amplitude_spectrum, AnalysisError, SignalStats, Spectrum, Window};
+use geardyn_core::case::{Case, CaseError, CaseFile};
+use geardyn_core::drivetrain::Assembly;
+use geardyn_core::dynamics::DerivedQuantities;
+use geardyn_core::mesh::Contact;
+use geardyn_core::simulation::{Recorder, Simulation};
 use rayon::prelude::*;
 use serde::Serialize;
 use toml::Value;
@@ -70,13 +70,34 @@ impl Eccentric {
 }
 
 /// How long each family's kept window is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WindowPolicy {
     /// Smallest whole number of revolutions of the eccentric gear covering `simulation.duration`.
     WholeRevolutions,
     /// `simulation.duration` as given (may cut a revolution).
     AsGiven,
+}
+
+impl WindowPolicy {
+    /// Every policy, in the order of `--window`'s list.
+    pub const ALL: [WindowPolicy; 2] = [WindowPolicy::WholeRevolutions, WindowPolicy::AsGiven];
+    /// Name of the policy (`whole-revolutions`, `as-given`).
+    pub fn name(self) -> &'static str {
+        match self {
+            WindowPolicy::WholeRevolutions => "whole-revolutions",
+            WindowPolicy::AsGiven => "as-given",
+        }
+    }
+    /// What the policy does, for a help text.
+    pub fn help(self) -> &'static str {
+        match self {
+            WindowPolicy::WholeRevolutions => {
+                "smallest whole number of revolutions of the eccentric gear covering simulation.duration"
+            }
+            WindowPolicy::AsGiven => "simulation.duration as given (may cut a revolution)",
+        }
+    }
 }
 
 /// Tolerances of the three verdicts (all relative, [-]).
@@ -172,7 +193,7 @@ pub enum StudyError {
         /// Which run.
         run: String,
         /// Why.
-        source: crate::simulation::RunError,
+        source: geardyn_core::simulation::RunError,
     },
     /// A run produced samples that cannot be analysed.
     #[error("run {run}: {source}")]
@@ -455,7 +476,7 @@ pub fn run_case(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<C
 }
 
 /// The pair of a study case (`geardyn paper` checks that its base is a pair-format case).
-fn pair_of(case: &Case) -> &crate::dynamics::GearPair {
+fn pair_of(case: &Case) -> &geardyn_core::dynamics::GearPair {
     case.pair
         .as_ref()
         .expect("the paper study runs a pair-format case")
@@ -522,11 +543,11 @@ fn simulate(config: &StudyConfig, spec: &RunSpec, duration: f64) -> Result<RunRe
         .map(|s| [s.mesh.dte, s.mesh.dte_rate])
         .collect();
     // The case's own period search (eccentric runs repeat once per revolution: 23T, 47T).
-    let poincare = crate::sweep::steady::period_of(
-        &crate::sweep::steady::PeriodContext::of(&sim),
-        &crate::sweep::steady::PeriodTest::default(),
+    let poincare = geardyn_core::sweep::steady::period_of(
+        &geardyn_core::sweep::steady::PeriodContext::of(&sim),
+        &geardyn_core::sweep::steady::PeriodTest::default(),
         &section,
-        crate::sweep::steady::window_p2p(&rec),
+        geardyn_core::sweep::steady::window_p2p(&rec),
     )
     .map(|p| p.period_label)
     .unwrap_or_else(|_| "too short".into());

@@ -1,8 +1,8 @@
 //! The figures of the paper study (each saved as SVG and PNG by [`super::write_figures_and_data`]).
 
 use super::{fam_name, rho_label, um, UM};
-use crate::output::plot::{Figure, Legend, Panels, Series, Style};
-use crate::study::paper::{FamilyResult, RunResult, StudyResult};
+use crate::paper::{FamilyResult, RunResult, StudyResult};
+use geardyn_plot::figure::{Figure, Legend, Panels, Series, Style};
 
 /// Width of every report figure [px]: the HTML report's column holds it unscaled.
 pub const WIDTH: u32 = 1080;

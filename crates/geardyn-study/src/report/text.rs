@@ -5,8 +5,8 @@
 
 use super::figures::fmt_rev;
 use super::{fam_name, rho_label, UM};
-use crate::case::CaseFile;
-use crate::study::paper::{eccentric_part, fmt_g, RunResult, StudyResult, Verdict, WindowPolicy};
+use crate::paper::{eccentric_part, fmt_g, RunResult, StudyResult, Verdict, WindowPolicy};
+use geardyn_core::case::CaseFile;
 use std::fmt::Write as _;
 
 /// One block of the report.

@@ -9,10 +9,10 @@
 //! DTE is stored in metres in the CSV files and shown in µm in figures and tables.
 
 use super::paper::{Eccentric, StudyResult};
-use crate::output::plot::{Figure, Panels, PlotError};
-use crate::output::write_atomic;
 use data::{csv_eccentric, csv_levels, csv_phases, csv_scaling, csv_spectrum};
 use figures::{fig_bars, fig_eccentric, fig_levels, fig_phases, fig_scaling, fig_spectrum};
+use geardyn_core::output::write_atomic;
+use geardyn_plot::figure::{Figure, Panels, PlotError};
 use rayon::prelude::*;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};

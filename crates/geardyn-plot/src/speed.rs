@@ -2,17 +2,17 @@
 //! every body and the torque of every motor and load against time (`speed_torque`), and for
 //! each mesh the order map of its DTE against the speed of its driving gear with the mesh
 //! orders and the natural frequencies marked (`order_map.<mesh>`); see
-//! [`crate::analysis::order_map`] for how the map is made.
+//! [`geardyn_core::analysis::order_map`] for how the map is made.
 //!
 //! A run counts as speed-changing when the driving gear of the grid mesh changes speed by more
 //! than [`SPEED_CHANGE`] of its largest speed over the recorded window: the few per mille of
 //! a steady run's vibration do not count, a run-up does.
 
-use crate::analysis::order_map::{OrderMap, Segmenting};
-use crate::drivetrain::{Assembly, BodyRef};
-use crate::output::plot::{Figure, Heatmap, Legend, Panels, PlotError, Series};
-use crate::output::timeseries::{value, Columns, Quantity};
-use crate::simulation::{Recorder, Simulation};
+use crate::figure::{Figure, Heatmap, Legend, Panels, PlotError, Series};
+use geardyn_core::analysis::order_map::{OrderMap, Segmenting};
+use geardyn_core::drivetrain::{Assembly, BodyRef};
+use geardyn_core::output::timeseries::{value, Columns, Quantity};
+use geardyn_core::simulation::{Recorder, Simulation};
 use std::f64::consts::TAU;
 use std::path::Path;
 
@@ -25,7 +25,7 @@ const ORDERS: u32 = 3;
 /// rad/s → rpm.
 const RPM: f64 = 60.0 / TAU;
 
-/// Speed [rpm] of body `body` (index in [`crate::drivetrain::Drivetrain::bodies`]) at every sample.
+/// Speed [rpm] of body `body` (index in [`geardyn_core::drivetrain::Drivetrain::bodies`]) at every sample.
 fn speed_rpm(a: &Assembly, rec: &Recorder, body: usize) -> Vec<f64> {
     rec.samples()
         .map(|s| value(a, &s, Quantity::Speed(body)) * RPM)

@@ -1,7 +1,7 @@
 //! The CSV files behind the figures (SI units).
 
 use super::fam_name;
-use crate::study::paper::{FamilyResult, StudyResult};
+use crate::paper::{FamilyResult, StudyResult};
 use std::io::{self, Write};
 
 pub(super) fn csv_levels(w: &mut dyn Write, fam: &FamilyResult) -> io::Result<()> {
@@ -11,7 +11,7 @@ pub(super) fn csv_levels(w: &mut dyn Write, fam: &FamilyResult) -> io::Result<()
             w,
             ",dte_rho{}_{}mm_m",
             fam.family.index(),
-            crate::study::paper::fmt_g(r.spec.eccentricity * 1e3)
+            crate::paper::fmt_g(r.spec.eccentricity * 1e3)
         )?;
     }
     writeln!(w)?;
@@ -64,7 +64,7 @@ pub(super) fn csv_eccentric(w: &mut dyn Write, s: &StudyResult) -> io::Result<()
         write!(
             w,
             ",e_rho_{}mm_m",
-            crate::study::paper::fmt_g(r.spec.eccentricity * 1e3)
+            crate::paper::fmt_g(r.spec.eccentricity * 1e3)
         )?;
     }
     writeln!(w)?;
