@@ -14,12 +14,11 @@
 
 use super::{prepare_out, CaseArgs, CliError};
 use crate::analysis::campbell::Campbell;
-use crate::case::{Case, CaseFormat};
+use crate::analysis::modes::{dof_names, modes_json};
+use crate::case::Case;
 use crate::drivetrain::{Assembly, NaturalMode};
-use crate::dynamics::STATE_NAMES;
 use crate::output::plot::{Figure, Legend, Series};
 use crate::output::write_atomic;
-use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 
 /// Arguments of `geardyn modes`.
@@ -36,87 +35,6 @@ pub struct Args {
     /// Output folder of the Campbell diagram.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-}
-
-/// Names of the linearised coordinates.
-fn dof_names(case: &Case, a: &Assembly) -> Vec<String> {
-    match case.format {
-        CaseFormat::Pair => STATE_NAMES[..6].iter().map(|s| s.to_string()).collect(),
-        CaseFormat::Drivetrain => {
-            let all = a.dof_names();
-            a.linearise()
-                .coordinates
-                .iter()
-                .map(|&i| all[i].clone())
-                .collect()
-        }
-    }
-}
-
-fn unit(dof: &str) -> &'static str {
-    if dof.starts_with("theta") {
-        "rad/√kg"
-    } else {
-        "m/√kg"
-    }
-}
-
-/// Per-mesh values: a number for a pair, an object keyed by mesh name for a drivetrain.
-fn per_mesh(case: &Case, a: &Assembly, v: &[f64]) -> Value {
-    match case.format {
-        CaseFormat::Pair => json!(v[0]),
-        CaseFormat::Drivetrain => Value::Object(
-            a.drivetrain
-                .meshes
-                .iter()
-                .zip(v)
-                .map(|(m, x)| (m.name.clone(), json!(x)))
-                .collect(),
-        ),
-    }
-}
-
-fn modes_json(case: &Case, a: &Assembly, modes: &[NaturalMode]) -> Value {
-    let dofs = dof_names(case, a);
-    let shape_units: Map<String, Value> =
-        dofs.iter().map(|d| (d.clone(), json!(unit(d)))).collect();
-    let list: Vec<Value> = modes
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let shape: Map<String, Value> = dofs
-                .iter()
-                .zip(&m.shape)
-                .map(|(d, v)| (d.clone(), json!(v)))
-                .collect();
-            json!({
-                "mode": i,
-                "frequency_hz": m.frequency,
-                "rigid_body": m.rigid_body,
-                "mesh_energy_fraction": per_mesh(case, a, &m.mesh_energy_fraction),
-                "dte_participation_m_per_sqrt_kg": per_mesh(case, a, &m.dte_participation),
-                "shape": shape,
-            })
-        })
-        .collect();
-    let means: Vec<f64> = a
-        .drivetrain
-        .meshes
-        .iter()
-        .map(|m| m.stiffness.mean())
-        .collect();
-    json!({
-        "case": case.name,
-        "mean_mesh_stiffness_n_per_m": per_mesh(case, a, &means),
-        "units": {
-            "mean_mesh_stiffness_n_per_m": "N/m",
-            "frequency_hz": "Hz",
-            "mesh_energy_fraction": "- (share of the strain energy in the mesh spring)",
-            "dte_participation_m_per_sqrt_kg": "m/√kg (DTE per unit modal coordinate)",
-            "shape": shape_units,
-        },
-        "modes": list,
-    })
 }
 
 fn print_table(case: &Case, a: &Assembly, modes: &[NaturalMode]) {

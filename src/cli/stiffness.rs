@@ -23,10 +23,10 @@ mod profile;
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::case::{Case, CaseFile};
+use crate::mesh::cycle::stiffness_csv;
 use crate::mesh::{EnergyModel, EnergyTvms, StiffnessModel};
 use crate::output::plot::{Figure, Legend, Panels, Series};
 use crate::output::write_atomic;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `geardyn stiffness`.
@@ -165,9 +165,8 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         .transpose()?;
     let n = args.samples;
     let tvms = energy.as_ref().map(|e| e.tvms(n));
-    let exact_energy = matches!(model_of(&case), StiffnessModel::Table(_)) && tvms.is_some();
 
-    let csv = stiffness_csv(&case, tvms.as_ref(), n, exact_energy);
+    let csv = stiffness_csv(&case, tvms.as_ref(), n);
     let s = summarize(&case, tvms.as_ref());
     let fig = stiffness_figure(&case, other.as_ref(), tvms.as_ref(), n, &s);
     let out = prepare_out(&args.out, "stiffness")?;
@@ -210,57 +209,6 @@ fn label(c: &Case) -> String {
 
 /// `stiffness.csv`: `mesh_fraction`, `k_total` and, for an energy case, each tooth pair's
 /// stiffness and its parts; `n` intervals of the mesh cycle.
-fn stiffness_csv(case: &Case, tvms: Option<&EnergyTvms>, n: usize, exact_energy: bool) -> String {
-    let mut csv = String::from("mesh_fraction,k_total");
-    if let Some(t) = &tvms {
-        if !exact_energy {
-            csv.push_str(",k_energy");
-        }
-        for p in 1..=t.pairs.len() {
-            write!(csv, ",pair{p}_k,pair{p}_hertz").unwrap();
-            for g in ["pinion", "gear"] {
-                for c in ["bending", "shear", "axial", "fillet"] {
-                    write!(csv, ",pair{p}_{g}_{c}").unwrap();
-                }
-            }
-        }
-    }
-    csv.push('\n');
-    for i in 0..=n {
-        let u = i as f64 / n as f64;
-        let j = i % n; // u = 1 repeats u = 0
-        let k = match &tvms {
-            Some(t) if exact_energy => t.k_total[j],
-            _ => model_of(case).stiffness(u - u.floor()),
-        };
-        write!(csv, "{u},{k:e}").unwrap();
-        if let Some(t) = &tvms {
-            if !exact_energy {
-                write!(csv, ",{:e}", t.k_total[j]).unwrap();
-            }
-            for p in &t.pairs {
-                write!(csv, ",{:e}", p.k[j]).unwrap();
-                let on = p.in_contact[j];
-                let cell = |v: f64| if on { format!("{v:e}") } else { String::new() };
-                write!(csv, ",{}", cell(p.hertz[j])).unwrap();
-                for g in 0..2 {
-                    for v in [
-                        p.bending[g][j],
-                        p.shear[g][j],
-                        p.axial[g][j],
-                        p.fillet[g][j],
-                    ] {
-                        write!(csv, ",{}", cell(v)).unwrap();
-                    }
-                }
-            }
-        }
-        csv.push('\n');
-    }
-
-    csv
-}
-
 /// The stiffness curve of `case` over one mesh cycle with, for an energy case, its two tooth
 /// pairs; the zone means and the mean; and `other`'s curve when given.
 fn stiffness_figure(

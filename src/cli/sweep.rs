@@ -147,6 +147,7 @@ fn axis(
         to,
         steps,
         log,
+        list: None,
     })
 }
 
@@ -296,6 +297,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             threads: args.threads,
             limit: None,
             plots: (!args.no_plots).then_some(crate::sweep::plots as crate::sweep::PlotHook),
+            cancel: None,
         },
         &|_| bar.inc(1),
     )

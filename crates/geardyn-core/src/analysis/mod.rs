@@ -14,6 +14,7 @@
 //! * [`dynamic_factor`] — peak mesh force over the static mesh force.
 
 pub mod campbell;
+pub mod modes;
 pub mod order_map;
 pub mod poincare;
 pub mod regime;

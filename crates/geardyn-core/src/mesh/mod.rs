@@ -4,6 +4,7 @@
 //! table, Fourier); [`energy`] computes a time-varying mesh stiffness from tooth geometry by the
 //! potential-energy method and resolves it to a table.
 
+pub mod cycle;
 pub mod energy;
 pub mod force;
 mod quadrature;

@@ -63,7 +63,7 @@ mod table;
 #[cfg(test)]
 mod tests;
 
-pub use table::{read_table, Table};
+pub use table::{parse_table, read_table, Table};
 
 use crate::case::{CaseError, CaseFile};
 use crate::integrator::Statistics;
@@ -89,11 +89,18 @@ pub struct Axis {
     pub steps: usize,
     /// Logarithmic spacing (from and to must then be > 0).
     pub log: bool,
+    /// The values themselves, in order, instead of the spaced grid (`from`, `to` and `steps`
+    /// are then its first, last and count; the Python module's `sweep(values=…)`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub list: Option<Vec<f64>>,
 }
 
 impl Axis {
     /// The values, `from` first and `to` last (exactly).
     pub fn values(&self) -> Vec<f64> {
+        if let Some(list) = &self.list {
+            return list.clone();
+        }
         if self.steps <= 1 {
             return vec![self.from];
         }
@@ -377,6 +384,9 @@ pub struct RunOptions {
     pub limit: Option<usize>,
     /// Draws the plots of the finished folder (the `geardyn` crate's `sweep::plots`).
     pub plots: Option<PlotHook>,
+    /// Set (from another thread) to stop: no new point starts, those in flight finish and are
+    /// journaled, and the outcome is incomplete (the Python module's Ctrl-C).
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// What draws a finished sweep folder's plots: the core writes only tables, so the caller
@@ -506,7 +516,11 @@ pub fn run(
         for p in &task.points[first..] {
             {
                 let mut c = counters.lock().unwrap();
-                if c.0 >= limit {
+                let cancelled = options
+                    .cancel
+                    .as_ref()
+                    .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
+                if c.0 >= limit || cancelled {
                     return;
                 }
                 c.0 += 1;

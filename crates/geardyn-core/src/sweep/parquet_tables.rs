@@ -267,6 +267,7 @@ mod tests {
                 to: 5e-5,
                 steps: 3,
                 log: false,
+                list: None,
             },
             axis2: Some(Axis {
                 key: "load.input_speed_rpm".into(),
@@ -274,6 +275,7 @@ mod tests {
                 to: 26000.0,
                 steps: 2,
                 log: false,
+                list: None,
             }),
             directions: vec![Direction::Independent, Direction::Up],
             mesh_periods: Some(20),

@@ -213,9 +213,13 @@ pub(super) fn split_csv(line: &str) -> Vec<String> {
 
 /// Reads a CSV file written by geardyn.
 pub fn read_table(path: &Path) -> std::io::Result<Table> {
-    let text = std::fs::read_to_string(path)?;
+    Ok(parse_table(&std::fs::read_to_string(path)?))
+}
+
+/// Parses the text of a CSV file written by geardyn.
+pub fn parse_table(text: &str) -> Table {
     let mut lines = text.lines();
     let header = lines.next().map(split_csv).unwrap_or_default();
     let rows = lines.filter(|l| !l.is_empty()).map(split_csv).collect();
-    Ok(Table { header, rows })
+    Table { header, rows }
 }

@@ -1,0 +1,339 @@
+"""geardyn: fast, verified gear-transmission dynamics from Python.
+
+Spur-gear pairs and drivetrains (motors, shafts, gears, loads) with backlash, mass eccentricity
+and time-varying mesh stiffness, integrated by geardyn's Rust engine; results come back as NumPy
+float64 arrays in SI units (s, m, rad, N, N·m, Hz).
+
+    >>> import geardyn
+    >>> case = geardyn.load_case("cases/paper.toml")
+    >>> r = geardyn.run(case, **{"load.input_speed_rpm": 3000})
+    >>> r.t, r["dte"], r.summary["dte"]["p2p"]
+
+Functions: :func:`load_case`, :func:`run`, :func:`sweep`, :func:`modes`, :func:`stiffness`,
+:func:`paper`. Errors: :class:`CaseError` (bad input; a :class:`ValueError`) and
+:class:`SimulationError` (a failed integration; a :class:`RuntimeError`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Iterable, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _geardyn
+from ._geardyn import Case, CaseError, SimulationError
+
+__version__ = _geardyn.__version__
+__all__ = [
+    "Case",
+    "CaseError",
+    "SimulationError",
+    "Result",
+    "SweepResult",
+    "load_case",
+    "run",
+    "sweep",
+    "modes",
+    "stiffness",
+    "paper",
+]
+
+PathOrText = Union[str, "os.PathLike[str]"]
+
+
+def _as_case(case: Union[Case, PathOrText]) -> Case:
+    return case if isinstance(case, Case) else load_case(case)
+
+
+def _frame(columns: Mapping[str, Any]):
+    try:
+        import pandas as pd
+    except ImportError as e:  # pandas is optional
+        raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+    return pd.DataFrame(dict(columns))
+
+
+def load_case(source: PathOrText, set: Optional[Mapping[str, Any]] = None) -> Case:
+    """Read a case from a file path or from TOML text, with optional overrides.
+
+    Parameters
+    ----------
+    source : str or path-like
+        A case file (``cases/paper.toml``; pair or drivetrain format) or the TOML text itself.
+    set : dict, optional
+        Overrides by dotted key, ``{"load.input_speed_rpm": 3000, "mesh.model": "constant"}``;
+        each is validated as ``geardyn run --set`` validates it.
+
+    Returns
+    -------
+    Case
+        Dict-like over dotted keys; ``case.resolved()`` gives every key with its value.
+
+    Raises
+    ------
+    CaseError
+        Unknown key, out-of-range value, unreadable file: the message names the key, the value
+        and what is allowed (the command line's message).
+    """
+    return _geardyn.load_case(source, set)
+
+
+class Result:
+    """One run: the time series, ``summary.json``, the DTE spectrum and the Poincaré points.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times [s] (the kept window, on the output grid).
+    columns : list of str
+        The column names of ``timeseries.csv`` (``dte``, ``x1``, … for a pair-format case;
+        ``dte.<mesh>``, ``speed.<body>``, … for a drivetrain).
+    summary : dict
+        The run's ``summary.json`` (statistics in SI units, steady state, solver counters).
+    spectrum : dict of numpy.ndarray
+        ``spectrum.csv``: the one-sided amplitude spectrum of the DTE (Hz, orders, m).
+    poincare : dict
+        ``poincare.csv``: the DTE and its rate once per section period.
+
+    ``result["dte"]`` (or any column name) is a float64 array; for a drivetrain case
+    ``result["dte"]`` is the grid mesh's DTE when there is exactly one mesh.
+    """
+
+    def __init__(self, raw: Mapping[str, Any]):
+        self._data: dict = raw["columns"]
+        self.summary: dict = json.loads(raw["summary_json"])
+        self.spectrum: dict = raw["spectrum"]
+        self.poincare: dict = raw["poincare"]
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times [s]."""
+        return self._data["t"]
+
+    @property
+    def columns(self) -> list:
+        """Column names, in the order of ``timeseries.csv``."""
+        return list(self._data)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in self._data:
+            return self._data[name]
+        matches = [c for c in self._data if c.startswith(name + ".")]
+        if len(matches) == 1:
+            return self._data[matches[0]]
+        raise KeyError(
+            f"{name!r}: not a column of this run; columns: {', '.join(self._data)}"
+        )
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._data
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def keys(self):
+        """Column names."""
+        return self._data.keys()
+
+    def to_pandas(self):
+        """The time series as a ``pandas.DataFrame`` (one column per series; needs pandas)."""
+        return _frame(self._data)
+
+    def __repr__(self) -> str:
+        n = len(self.t)
+        span = f"{self.t[0]:.6g} … {self.t[-1]:.6g} s" if n else "empty"
+        dte = self.summary.get("dte", {})
+        p2p = f", DTE p2p {dte['p2p']:.6g} m" if "p2p" in dte else ""
+        return f"<geardyn.Result: {n} samples × {len(self._data)} columns, t = {span}{p2p}>"
+
+
+class SweepResult:
+    """A sweep: ``points.csv`` and ``poincare.csv`` of ``geardyn sweep`` as columns.
+
+    ``result.points[name]`` is a float64 array for numeric columns (NaN where a point has no
+    value) and a list of str for the text columns (``direction``, ``status``, ``regime``, …);
+    ``result["dte_p2p"]`` is short for ``result.points["dte_p2p"]``.
+    """
+
+    def __init__(self, raw: Mapping[str, Any], param: str):
+        self.points: dict = raw["points"]
+        self.poincare: dict = raw["poincare"]
+        self.param = param
+
+    def __getitem__(self, name: str):
+        return self.points[name]
+
+    @property
+    def columns(self) -> list:
+        """Column names of ``points.csv``."""
+        return list(self.points)
+
+    def to_pandas(self):
+        """``points.csv`` as a ``pandas.DataFrame`` (needs pandas)."""
+        return _frame(self.points)
+
+    def poincare_to_pandas(self):
+        """``poincare.csv`` as a ``pandas.DataFrame`` (needs pandas)."""
+        return _frame(self.poincare)
+
+    def __repr__(self) -> str:
+        n = len(next(iter(self.points.values()), []))
+        return f"<geardyn.SweepResult: {n} points of {self.param}, {len(self.points)} columns>"
+
+
+def run(
+    case: Union[Case, PathOrText],
+    *,
+    section: str = "mesh",
+    period_tol: float = 1e-3,
+    max_period: Optional[int] = None,
+    **overrides: Any,
+) -> Result:
+    """Simulate a case; the same numbers ``geardyn run`` writes, to the last bit.
+
+    Parameters
+    ----------
+    case : Case or str or path-like
+        A :class:`Case`, or a path / TOML text for :func:`load_case`.
+    section : {"mesh", "pinion", "gear"}
+        Poincaré section: once per mesh period, pinion or gear revolution.
+    period_tol : float
+        Relative part of the period tolerance (× the spread of δ and δ̇ over the section).
+    max_period : int, optional
+        Largest period detected, in section periods (default: the longest the case can have).
+    **overrides
+        Case keys for this run: ``run(case, **{"load.input_speed_rpm": 3000})``, or with
+        ``__`` for the dot: ``run(case, load__input_speed_rpm=3000)``.
+
+    Returns
+    -------
+    Result
+        ``result.t`` [s], ``result["dte"]`` [m] and every ``timeseries.csv`` column as float64
+        arrays; ``result.summary`` (``summary.json``); ``result.spectrum``;
+        ``result.poincare``; ``result.to_pandas()``.
+
+    Raises
+    ------
+    CaseError
+        Bad case or override (the message names the key, the value and what is allowed).
+    SimulationError
+        The integration failed.
+
+    The work runs with the GIL released: other Python threads go on meanwhile.
+    """
+    raw = _geardyn.run(_as_case(case), section, period_tol, max_period, overrides or None)
+    return Result(raw)
+
+
+def sweep(
+    case: Union[Case, PathOrText],
+    param: str,
+    values: Iterable[float],
+    *,
+    direction: str = "independent",
+    threads: Optional[int] = None,
+    param2: Optional[str] = None,
+    values2: Optional[Iterable[float]] = None,
+    mesh_periods: Optional[int] = None,
+    transient_periods: Optional[int] = None,
+    section: str = "mesh",
+    period_tol: float = 1e-3,
+    max_period: Optional[int] = None,
+    **overrides: Any,
+) -> SweepResult:
+    """Sweep a case key over values, in parallel: the table ``geardyn sweep`` writes.
+
+    Parameters
+    ----------
+    case : Case or str or path-like
+    param : str
+        A numeric case key, e.g. ``"load.input_speed_rpm"`` [rpm] or ``"mesh.backlash"`` [m].
+    values : array-like of float
+        The values, in order (``numpy.linspace(...)``); whole numbers for an integer key.
+    direction : {"independent", "up", "down", "both"}
+        ``independent``: every point from the case's initial state. ``up`` / ``down``:
+        continuation along ``values`` (each point starts from the last state of its neighbour,
+        so the response stays on its branch); ``both``: up, then down (jump hysteresis).
+    threads : int, optional
+        Worker threads (default: one per core). The GIL is released while they work.
+    param2, values2 : optional
+        A second key and its values: a grid, ``values`` varying fastest.
+    mesh_periods, transient_periods : int, optional
+        Kept window and transient of every point in mesh periods at its own speed.
+    section, period_tol, max_period
+        As for :func:`run`.
+    **overrides
+        Case keys for every point, as for :func:`run`.
+
+    Returns
+    -------
+    SweepResult
+        ``result.points`` (``points.csv``: one row per point; ``dte_p2p`` [m], ``regime``,
+        ``period``, …) and ``result.poincare``; ``result.to_pandas()``.
+
+    Ctrl-C stops the sweep (points in flight finish) and raises ``KeyboardInterrupt``.
+    """
+    vals = [float(v) for v in np.asarray(values, dtype=float).ravel()]
+    vals2 = None if values2 is None else [float(v) for v in np.asarray(values2, dtype=float).ravel()]
+    raw = _geardyn.sweep(
+        _as_case(case),
+        param,
+        vals,
+        direction,
+        threads,
+        param2,
+        vals2,
+        mesh_periods,
+        transient_periods,
+        section,
+        period_tol,
+        max_period,
+        overrides or None,
+    )
+    return SweepResult(raw, param)
+
+
+def modes(case: Union[Case, PathOrText]) -> dict:
+    """Natural frequencies and mode shapes of the case linearised about its static state.
+
+    Returns ``geardyn modes --json`` as a dict: ``modes`` is a list with, per mode,
+    ``frequency_hz`` [Hz], ``rigid_body``, ``mesh_energy_fraction``,
+    ``dte_participation_m_per_sqrt_kg`` and the mass-normalised ``shape`` keyed by degree of
+    freedom; ``units`` states the unit of every key.
+    """
+    return json.loads(_geardyn.modes(_as_case(case)))
+
+
+def stiffness(case: Union[Case, PathOrText], samples: int = 720) -> dict:
+    """Mesh stiffness over one mesh cycle of a pair-format case (``geardyn stiffness``).
+
+    Returns ``stiffness.csv`` as ``{column: array}``: ``mesh_fraction`` (0 … 1 over one mesh
+    period, ``samples`` + 1 points) and ``k_total`` [N/m]; for the energy model also each tooth
+    pair's stiffness and its compliance parts [N/m] (NaN out of contact).
+    """
+    return _geardyn.stiffness(_as_case(case), samples)
+
+
+def paper(out: Optional[PathOrText] = None, case: Optional[Union[Case, PathOrText]] = None) -> dict:
+    """Run the eccentric-gear paper study and return its numbers.
+
+    Parameters
+    ----------
+    out : str or path-like, optional
+        Also write its figures, CSV files, ``report.md`` and ``report.html`` into this folder.
+    case : Case or str, optional
+        Base case (default: the built-in paper case); the study sets the eccentricities itself.
+
+    Returns
+    -------
+    dict
+        The study: every run's DTE statistics, the families, the three claims with their
+        verdicts (``claims[i]["verdict"]``), the scaling fit, near resonances.
+    """
+    base = None if case is None else _as_case(case)
+    return json.loads(_geardyn.paper(None if out is None else os.fspath(out), base))

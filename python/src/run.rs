@@ -1,0 +1,209 @@
+//! `run`, `modes`, `stiffness` and `paper`: one call of the engine each, with the GIL released
+//! while it works.
+
+use crate::case::{case_err, resolve, Case};
+use crate::convert::csv_columns;
+use crate::SimulationError;
+use geardyn_core::analysis::modes::modes_json;
+use geardyn_core::case::{CaseFile, CaseFormat};
+use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
+use geardyn_core::output::summary::RunSummary;
+use geardyn_core::output::timeseries::{value, Columns};
+use geardyn_core::simulation::Recorder;
+use geardyn_core::sweep::single::{analyse_run, write_poincare_csv, write_spectrum_csv};
+use geardyn_core::sweep::steady::{PeriodTest, Section};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::time::Instant;
+
+/// Parses `section=` (mesh, pinion or gear).
+pub fn section(name: &str) -> PyResult<Section> {
+    Section::ALL
+        .into_iter()
+        .find(|s| s.name() == name)
+        .ok_or_else(|| {
+            case_err(format!(
+                "section={name:?}: the Poincaré section must be \"mesh\", \"pinion\" or \"gear\""
+            ))
+        })
+}
+
+/// The period test of `section`, `period_tol` and `max_period`, checked as the CLI checks them.
+pub fn period_test(
+    section_name: &str,
+    period_tol: f64,
+    max_period: Option<usize>,
+) -> PyResult<PeriodTest> {
+    if !(period_tol.is_finite() && period_tol >= 0.0) {
+        return Err(case_err(format!(
+            "period_tol={period_tol}: a finite number ≥ 0"
+        )));
+    }
+    if max_period == Some(0) {
+        return Err(case_err("max_period=0: at least 1"));
+    }
+    Ok(PeriodTest {
+        section: section(section_name)?,
+        max_period,
+        rel_tol: period_tol,
+    })
+}
+
+/// What one run hands to Python: the columns of `timeseries.csv` and the texts of
+/// `summary.json`, `spectrum.csv` and `poincare.csv`, exactly as `geardyn run` writes them.
+struct Recorded {
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    summary: String,
+    spectrum: String,
+    poincare: String,
+}
+
+fn simulate(
+    file: &CaseFile,
+    resolved: geardyn_core::case::Resolved,
+    test: PeriodTest,
+) -> Result<Recorded, String> {
+    let case = resolved.case;
+    let sim = case.simulation().map_err(|e| e.to_string())?;
+    let columns = match case.format {
+        CaseFormat::Pair => Columns::pair(),
+        CaseFormat::Drivetrain => Columns::drivetrain(&sim.assembly),
+    };
+    let mut rec = Recorder::with_capacity(sim.grid(0.0).count);
+    let started = Instant::now();
+    let end = sim.run(&mut rec).map_err(|e| e.to_string())?;
+    let wall = started.elapsed().as_secs_f64();
+    let analysis =
+        analyse_run(&sim, &rec, test).map_err(|e| format!("cannot analyse the run: {e}"))?;
+    let summary = RunSummary::new(
+        &case,
+        file.source(),
+        &resolved.table,
+        &sim,
+        &rec,
+        &end,
+        wall,
+    )
+    .map_err(|e| format!("cannot analyse the run: {e}"))?
+    .with_steady_state(analysis.summary.clone());
+    let mut spectrum = Vec::new();
+    write_spectrum_csv(&mut spectrum, &analysis).map_err(|e| e.to_string())?;
+    let mut poincare = Vec::new();
+    write_poincare_csv(&mut poincare, &analysis).map_err(|e| e.to_string())?;
+    let a = &sim.assembly;
+    let data = columns
+        .0
+        .iter()
+        .map(|c| rec.samples().map(|s| value(a, &s, c.quantity)).collect())
+        .collect();
+    Ok(Recorded {
+        names: columns.0.iter().map(|c| c.name.clone()).collect(),
+        columns: data,
+        summary: serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
+        spectrum: String::from_utf8(spectrum).expect("ASCII"),
+        poincare: String::from_utf8(poincare).expect("ASCII"),
+    })
+}
+
+/// Runs a case: returns `(names, columns, summary_json, spectrum, poincare)`, the columns as
+/// float64 arrays handed over without a copy.
+#[pyfunction]
+#[pyo3(signature = (case, section = "mesh", period_tol = 1e-3, max_period = None, overrides = None))]
+pub fn run<'py>(
+    py: Python<'py>,
+    case: &Case,
+    section: &str,
+    period_tol: f64,
+    max_period: Option<usize>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let test = period_test(section, period_tol, max_period)?;
+    let file = case.with_overrides(overrides)?;
+    let resolved = resolve(py, &file)?;
+    let rec = py
+        .detach(|| simulate(&file, resolved, test))
+        .map_err(SimulationError::new_err)?;
+    let out = PyDict::new(py);
+    let columns = PyDict::new(py);
+    for (name, v) in rec.names.iter().zip(rec.columns) {
+        columns.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    out.set_item("columns", columns)?;
+    out.set_item("summary_json", rec.summary)?;
+    out.set_item("spectrum", csv_columns(py, &rec.spectrum)?)?;
+    out.set_item("poincare", csv_columns(py, &rec.poincare)?)?;
+    Ok(out)
+}
+
+/// `geardyn modes --json` of a case, as JSON text.
+#[pyfunction]
+pub fn modes(py: Python<'_>, case: &Case) -> PyResult<String> {
+    let resolved = resolve(py, &case.file)?;
+    let c = resolved.case;
+    py.detach(|| {
+        let a = c.assembly().map_err(|e| e.to_string())?;
+        let modes = a.natural_modes();
+        serde_json::to_string(&modes_json(&c, &a, &modes)).map_err(|e| e.to_string())
+    })
+    .map_err(case_err)
+}
+
+/// `geardyn stiffness`'s `stiffness.csv` of a pair-format case over `samples` intervals of the
+/// mesh cycle, as `{column: array}`.
+#[pyfunction]
+#[pyo3(signature = (case, samples = 720))]
+pub fn stiffness<'py>(
+    py: Python<'py>,
+    case: &Case,
+    samples: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(2..=1_000_000).contains(&samples) {
+        return Err(case_err(format!(
+            "samples={samples}: the number of intervals of the mesh cycle must be 2 … 1000000"
+        )));
+    }
+    let c = resolve(py, &case.file)?.case;
+    c.pair_for("geardyn.stiffness").map_err(case_err)?;
+    let csv = py
+        .detach(|| energy_tvms(&c, samples).map(|t| stiffness_csv(&c, t.as_ref(), samples)))
+        .map_err(SimulationError::new_err)?;
+    csv_columns(py, &csv)
+}
+
+/// The paper study of a base case (`None`: the built-in paper case) with overrides; writes its
+/// figures, CSV files and report into `out` when given. Returns the study's numbers as JSON.
+#[pyfunction]
+#[pyo3(signature = (out = None, case = None))]
+pub fn paper(
+    py: Python<'_>,
+    out: Option<std::path::PathBuf>,
+    case: Option<&Case>,
+) -> PyResult<String> {
+    let base = case.map_or_else(CaseFile::paper, |c| c.file.clone());
+    base.resolve()
+        .map_err(case_err)?
+        .pair_for("geardyn.paper")
+        .map_err(case_err)?;
+    if let Some(dir) = &out {
+        if dir.exists() && !dir.is_dir() {
+            return Err(case_err(format!(
+                "out={}: exists and is not a folder",
+                dir.display()
+            )));
+        }
+    }
+    py.detach(|| {
+        let config = geardyn_study::paper::StudyConfig::paper(base);
+        let result = geardyn_study::paper::run_study(&config, &|| {}).map_err(|e| e.to_string())?;
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            geardyn_study::report::write_figures_and_data(&result, dir, &|| {})
+                .map_err(|e| e.to_string())?;
+            geardyn_study::report::write_report(&result, dir, None).map_err(|e| e.to_string())?;
+        }
+        serde_json::to_string(&result).map_err(|e| e.to_string())
+    })
+    .map_err(SimulationError::new_err)
+}

@@ -1,0 +1,119 @@
+"""The Python module gives the command line's numbers, to the last bit."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import geardyn
+from conftest import ROOT
+from geardyn_test_util import csv_cells
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.uint64)
+
+
+def test_paper_case_columns_equal_the_cli_npy_bit_for_bit(cli, paper_toml, tmp_path):
+    cli("run", paper_toml, "--out", tmp_path, "--format", "npy", "-q")
+    table = np.load(tmp_path / "timeseries.npy")
+    names = (tmp_path / "timeseries.columns.txt").read_text().split()
+    r = geardyn.run(geardyn.load_case(paper_toml))
+    assert r.columns == names
+    assert len(r.t) == table.shape[0] == 9200
+    for j, name in enumerate(names):
+        assert r[name].dtype == np.float64
+        assert np.array_equal(bits(r[name]), bits(table[:, j])), name
+
+
+def test_paper_case_summary_equals_the_cli_summary_json(cli, paper_toml, tmp_path):
+    cli("run", paper_toml, "--out", tmp_path, "-q")
+    want = json.loads((tmp_path / "summary.json").read_text())
+    got = geardyn.run(paper_toml).summary
+    for s in (want, got):
+        assert s["solver"].pop("wall_time_s") > 0
+    assert got == want
+
+
+def test_the_readme_one_liner_prints_the_cli_p2p(cli, paper_toml, tmp_path):
+    cli("run", paper_toml, "--out", tmp_path, "-q")
+    want = json.loads((tmp_path / "summary.json").read_text())["dte"]["p2p"]
+    r = geardyn.run(geardyn.load_case(str(paper_toml)))
+    assert repr(r.summary["dte"]["p2p"]) == repr(want)
+
+
+def test_spectrum_and_poincare_equal_the_cli_files(cli, paper_toml, tmp_path):
+    cli("run", paper_toml, "--out", tmp_path, "-q")
+    r = geardyn.run(paper_toml)
+    for name, table in (("spectrum", r.spectrum), ("poincare", r.poincare)):
+        lines = (tmp_path / f"{name}.csv").read_text().splitlines()
+        assert list(table) == lines[0].split(",")
+        for col, cells in csv_cells(lines).items():
+            got = table[col]
+            if isinstance(got, list):
+                assert got == cells
+            else:
+                want = np.array([float(c) if c else math.nan for c in cells])
+                assert np.array_equal(bits(got), bits(want)), (name, col)
+
+
+def test_drivetrain_columns_are_named_per_element(cli, tmp_path):
+    case = ROOT / "cases" / "two-stage.toml"
+    cli("run", case, "--out", tmp_path, "--format", "npy", "-q")
+    names = (tmp_path / "timeseries.columns.txt").read_text().split()
+    table = np.load(tmp_path / "timeseries.npy")
+    r = geardyn.run(case)
+    assert r.columns == names
+    meshes = [n[len("dte."):] for n in names if n.startswith("dte.")]
+    assert len(meshes) == 2
+    for j, name in enumerate(names):
+        assert np.array_equal(bits(r[name]), bits(table[:, j])), name
+    with pytest.raises(KeyError, match="not a column"):
+        r["dte"]  # two meshes: ambiguous
+    assert r[f"dte.{meshes[0]}"] is r[f"dte.{meshes[0]}"]
+
+
+def test_sweep_equals_the_cli_points_csv(cli, paper_toml, tmp_path):
+    sets = {"simulation.duration": 0.01, "simulation.transient": 0.005}
+    args = ["sweep", paper_toml, "--param", "load.input_speed_rpm", "--from", 2000, "--to", 4000,
+            "--steps", 5, "--direction", "both", "--no-plots", "--out", tmp_path, "-q"]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={v}"]
+    cli(*args)
+    values = [2000.0 + 2000.0 * i / 4 for i in range(5)]
+    s = geardyn.sweep(paper_toml, "load.input_speed_rpm", values, direction="both",
+                      threads=2, **sets)
+    for name, table in (("points", s.points), ("poincare", s.poincare)):
+        lines = (tmp_path / f"{name}.csv").read_text().splitlines()
+        header = lines[0].split(",")
+        assert list(table) == header
+        cols = csv_cells(lines)
+        for col in header:
+            got = table[col]
+            if isinstance(got, list):
+                assert got == cols[col], (name, col)
+            else:
+                want = np.array([float(c) if c else math.nan for c in cols[col]])
+                assert np.array_equal(bits(got), bits(want)), (name, col)
+    assert s["direction"] == ["up"] * 5 + ["down"] * 5
+
+
+def test_modes_equal_geardyn_modes_json(cli, paper_toml):
+    want = json.loads(cli("modes", paper_toml, "--json").stdout)
+    got = geardyn.modes(paper_toml)
+    assert got == want
+    assert got["modes"][1]["frequency_hz"] > 0
+
+
+def test_stiffness_equals_the_cli_csv(cli, tmp_path):
+    case = ROOT / "cases" / "paper-energy.toml"
+    cli("stiffness", case, "--samples", 64, "--out", tmp_path, "-q")
+    lines = (tmp_path / "stiffness.csv").read_text().splitlines()
+    cols = csv_cells(lines)
+    got = geardyn.stiffness(case, samples=64)
+    assert list(got) == lines[0].split(",")
+    for col, cells in cols.items():
+        want = np.array([float(c) if c else math.nan for c in cells])
+        assert np.array_equal(bits(got[col]), bits(want)), col
+    assert len(got["k_total"]) == 65
