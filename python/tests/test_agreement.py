@@ -117,3 +117,18 @@ def test_stiffness_equals_the_cli_csv(cli, tmp_path):
         want = np.array([float(c) if c else math.nan for c in cells])
         assert np.array_equal(bits(got[col]), bits(want)), col
     assert len(got["k_total"]) == 65
+
+
+def test_paper_study_equals_the_cli_study(cli, tmp_path):
+    cli("paper", "--out", tmp_path / "cli", "-q")
+    study = geardyn.paper(out=tmp_path / "py")
+    assert len(study["claims"]) == 3
+    csvs = sorted(p.name for p in (tmp_path / "cli").glob("*.csv"))
+    assert len(csvs) >= 5
+    for name in csvs:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    report = (tmp_path / "cli" / "report.md").read_text()
+    for claim in study["claims"]:
+        text = claim["verdict"].replace("_", " ")  # serialised snake_case
+        assert text in ("holds", "holds approximately", "does not hold")
+        assert text in report
