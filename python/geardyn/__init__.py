@@ -106,6 +106,8 @@ class Result:
         self.summary: dict = json.loads(raw["summary_json"])
         self.spectrum: dict = raw["spectrum"]
         self.poincare: dict = raw["poincare"]
+        #: Seconds spent in the engine for this run (integration, analysis, summary, columns).
+        self.engine_seconds: float = raw["engine_seconds"]
 
     @property
     def t(self) -> np.ndarray:

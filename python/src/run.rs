@@ -10,7 +10,9 @@ use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
 use geardyn_core::output::summary::RunSummary;
 use geardyn_core::output::timeseries::{value, Columns};
 use geardyn_core::simulation::Recorder;
-use geardyn_core::sweep::single::{analyse_run, write_poincare_csv, write_spectrum_csv};
+use geardyn_core::sweep::single::{
+    analyse_run, spectrum_row, write_poincare_csv, SPECTRUM_COLUMNS,
+};
 use geardyn_core::sweep::steady::{PeriodTest, Section};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -56,7 +58,8 @@ struct Recorded {
     names: Vec<String>,
     columns: Vec<Vec<f64>>,
     summary: String,
-    spectrum: String,
+    /// `spectrum.csv`'s columns.
+    spectrum: Vec<Vec<f64>>,
     poincare: String,
 }
 
@@ -88,8 +91,13 @@ fn simulate(
     )
     .map_err(|e| format!("cannot analyse the run: {e}"))?
     .with_steady_state(analysis.summary.clone());
-    let mut spectrum = Vec::new();
-    write_spectrum_csv(&mut spectrum, &analysis).map_err(|e| e.to_string())?;
+    let rows: Vec<[f64; 5]> = (analysis.spectrum.frequency.iter())
+        .zip(&analysis.spectrum.amplitude)
+        .map(|(f, amp)| spectrum_row(&analysis, *f, *amp))
+        .collect();
+    let spectrum = (0..SPECTRUM_COLUMNS.len())
+        .map(|j| rows.iter().map(|r| r[j]).collect())
+        .collect();
     let mut poincare = Vec::new();
     write_poincare_csv(&mut poincare, &analysis).map_err(|e| e.to_string())?;
     let a = &sim.assembly;
@@ -102,13 +110,14 @@ fn simulate(
         names: columns.0.iter().map(|c| c.name.clone()).collect(),
         columns: data,
         summary: serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
-        spectrum: String::from_utf8(spectrum).expect("ASCII"),
+        spectrum,
         poincare: String::from_utf8(poincare).expect("ASCII"),
     })
 }
 
-/// Runs a case: returns `(names, columns, summary_json, spectrum, poincare)`, the columns as
-/// float64 arrays handed over without a copy.
+/// Runs a case: returns `{columns, summary_json, spectrum, poincare, engine_seconds}`, the
+/// columns as float64 arrays handed over without a copy; `engine_seconds` is the time spent in
+/// the engine (integration, analysis, summary, columns) with the GIL released.
 #[pyfunction]
 #[pyo3(signature = (case, section = "mesh", period_tol = 1e-3, max_period = None, overrides = None))]
 pub fn run<'py>(
@@ -122,9 +131,11 @@ pub fn run<'py>(
     let test = period_test(section, period_tol, max_period)?;
     let file = case.with_overrides(overrides)?;
     let resolved = resolve(py, &file)?;
+    let started = Instant::now();
     let rec = py
         .detach(|| simulate(&file, resolved, test))
         .map_err(SimulationError::new_err)?;
+    let engine = started.elapsed().as_secs_f64();
     let out = PyDict::new(py);
     let columns = PyDict::new(py);
     for (name, v) in rec.names.iter().zip(rec.columns) {
@@ -132,8 +143,13 @@ pub fn run<'py>(
     }
     out.set_item("columns", columns)?;
     out.set_item("summary_json", rec.summary)?;
-    out.set_item("spectrum", csv_columns(py, &rec.spectrum)?)?;
+    let spectrum = PyDict::new(py);
+    for (name, v) in SPECTRUM_COLUMNS.iter().zip(rec.spectrum) {
+        spectrum.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    out.set_item("spectrum", spectrum)?;
     out.set_item("poincare", csv_columns(py, &rec.poincare)?)?;
+    out.set_item("engine_seconds", engine)?;
     Ok(out)
 }
 

@@ -114,24 +114,11 @@ pub fn analyse_run(
 
 /// `spectrum.csv`: `frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m`.
 pub fn write_spectrum_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> {
-    let s = &a.summary;
-    writeln!(
-        w,
-        "frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m"
-    )?;
+    writeln!(w, "{}", SPECTRUM_COLUMNS.join(","))?;
     let mut line = Vec::with_capacity(128);
     for (f, amp) in a.spectrum.frequency.iter().zip(&a.spectrum.amplitude) {
         line.clear();
-        for (i, x) in [
-            *f,
-            f / s.mesh_frequency_hz,
-            f / s.pinion_frequency_hz,
-            f / s.gear_frequency_hz,
-            *amp,
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        for (i, x) in spectrum_row(a, *f, *amp).into_iter().enumerate() {
             if i > 0 {
                 line.push(b',');
             }
@@ -141,6 +128,29 @@ pub fn write_spectrum_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> 
         w.write_all(&line)?;
     }
     Ok(())
+}
+
+/// The columns of `spectrum.csv`.
+pub const SPECTRUM_COLUMNS: [&str; 5] = [
+    "frequency_hz",
+    "mesh_order",
+    "pinion_order",
+    "gear_order",
+    "amplitude_m",
+];
+
+/// One row of `spectrum.csv`: the bin at `f` [Hz] with amplitude `amp` [m], its frequency in
+/// orders of the mesh, the pinion and the gear.
+#[inline]
+pub fn spectrum_row(a: &RunAnalysis, f: f64, amp: f64) -> [f64; 5] {
+    let s = &a.summary;
+    [
+        f,
+        f / s.mesh_frequency_hz,
+        f / s.pinion_frequency_hz,
+        f / s.gear_frequency_hz,
+        amp,
+    ]
 }
 
 /// `poincare.csv` of a run: `section,k,dte,dte_rate`.
