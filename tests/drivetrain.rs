@@ -28,6 +28,8 @@ fn gear(name: &str, teeth: u32, mass: f64, lateral: bool) -> Gear {
         inertia: 0.5 * mass * pitch * pitch,
         eccentricity: 0.0,
         eccentricity_phase: 0.0,
+        runout: 0.0,
+        runout_phase: 0.0,
         base_radius: pitch * ALPHA_DEG.to_radians().cos(),
         pitch_radius: pitch,
         bearing: lateral.then_some(Bearing {

@@ -5,7 +5,7 @@ use crate::case::{case_err, resolve, Case};
 use crate::convert::csv_columns;
 use crate::SimulationError;
 use geardyn_core::analysis::modes::modes_json;
-use geardyn_core::case::{CaseFile, CaseFormat};
+use geardyn_core::case::CaseFile;
 use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
 use geardyn_core::output::summary::RunSummary;
 use geardyn_core::output::timeseries::{value, Columns};
@@ -70,10 +70,7 @@ fn simulate(
 ) -> Result<Recorded, String> {
     let case = resolved.case;
     let sim = case.simulation().map_err(|e| e.to_string())?;
-    let columns = match case.format {
-        CaseFormat::Pair => Columns::pair(),
-        CaseFormat::Drivetrain => Columns::drivetrain(&sim.assembly),
-    };
+    let columns = Columns::of(case.format, &sim.assembly);
     let mut rec = Recorder::with_capacity(sim.grid(0.0).count);
     let started = Instant::now();
     let end = sim.run(&mut rec).map_err(|e| e.to_string())?;

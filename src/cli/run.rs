@@ -10,7 +10,6 @@
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::analysis::AnalysisError;
-use crate::case::CaseFormat;
 use crate::output::speed_plots::{speed_changes, write_speed_plots};
 use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
 use crate::output::timeseries::{self, Columns};
@@ -174,10 +173,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (file, case, resolved) = args.case.resolve()?;
     check_flags(args)?;
     let sim = case.simulation()?;
-    let columns = match case.format {
-        CaseFormat::Pair => Columns::pair(),
-        CaseFormat::Drivetrain => Columns::drivetrain(&sim.assembly),
-    };
+    let columns = Columns::of(case.format, &sim.assembly);
     check_output_size(&case, columns.0.len(), args.format, args.force)?;
     let out = prepare_out(&args.out, "run")?;
     let test = PeriodTest {

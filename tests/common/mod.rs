@@ -14,6 +14,8 @@ pub fn paper_pair() -> GearPair {
         inertia: 0.5 * mass * pitch * pitch,
         eccentricity: 0.0,
         eccentricity_phase: 0.0,
+        runout: 0.0,
+        runout_phase: 0.0,
         base_radius: base,
     };
     let pinion = body(23, 0.21, geometry.pinion.pitch, geometry.pinion.base);

@@ -235,6 +235,8 @@ fn gear(r: &mut Resolver<'_>, name: &str) -> Result<(Gear, GearInfo), CaseError>
         inertia: b.inertia,
         eccentricity: b.eccentricity,
         eccentricity_phase: b.eccentricity_phase,
+        runout: b.runout,
+        runout_phase: b.runout_phase,
         base_radius: base,
         pitch_radius: pitch,
         bearing,

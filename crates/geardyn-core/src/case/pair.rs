@@ -179,12 +179,27 @@ pub(super) fn body(
         ));
     }
     let phase_deg = r.real_def(section, "eccentricity_phase_deg")?;
+    let runout = r.real_def(section, "runout")?;
+    if runout >= base_radius {
+        return Err(not_allowed(
+            section,
+            "runout",
+            r.shown(section, "runout", runout),
+            format!(
+                "the runout e [m] must satisfy 0 ≤ value < {} m, the base radius",
+                sig(base_radius)
+            ),
+        ));
+    }
+    let runout_phase_deg = r.real_def(section, "runout_phase_deg")?;
     Ok(GearBody {
         teeth,
         mass,
         inertia,
         eccentricity,
         eccentricity_phase: phase_deg.to_radians(),
+        runout,
+        runout_phase: runout_phase_deg.to_radians(),
         base_radius,
     })
 }

@@ -477,6 +477,23 @@ const ECCENTRICITY_PHASE: KeyDef = real(
     "the initial angle of the mass eccentricity β [deg]",
 )
 .def(Default::Real(0.0));
+const RUNOUT: KeyDef = real(
+    "runout",
+    "m",
+    R::NON_NEGATIVE,
+    "the runout (geometric eccentricity of the pitch circle) e [m]",
+)
+.def(Default::Real(0.0))
+.also("< the base radius")
+.usual(0.0, 2e-4, "for gears (ISO 1328 radial runout: 5–100 µm)")
+.above(MM);
+const RUNOUT_PHASE: KeyDef = real(
+    "runout_phase_deg",
+    "deg",
+    R::ANY,
+    "the initial angle of the runout γ [deg]",
+)
+.def(Default::Real(0.0));
 const FACE_WIDTH: KeyDef = real("face_width", "m", R::POSITIVE, "the face width L [m]")
     .used(Use::Energy)
     .usual(1e-3, 0.5, "for gears")
@@ -853,6 +870,8 @@ pub const KEYS: &[KeyDef] = &[
     INERTIA.at("pinion"),
     ECCENTRICITY.at("pinion"),
     ECCENTRICITY_PHASE.at("pinion"),
+    RUNOUT.at("pinion"),
+    RUNOUT_PHASE.at("pinion"),
     FACE_WIDTH.at("pinion"),
     YOUNGS.at("pinion"),
     POISSON.at("pinion"),
@@ -864,6 +883,8 @@ pub const KEYS: &[KeyDef] = &[
     INERTIA.at("gear"),
     ECCENTRICITY.at("gear"),
     ECCENTRICITY_PHASE.at("gear"),
+    RUNOUT.at("gear"),
+    RUNOUT_PHASE.at("gear"),
     FACE_WIDTH.at("gear"),
     YOUNGS.at("gear"),
     POISSON.at("gear"),
@@ -971,6 +992,8 @@ pub const KEYS: &[KeyDef] = &[
     INERTIA.at("gears"),
     ECCENTRICITY.at("gears"),
     ECCENTRICITY_PHASE.at("gears"),
+    RUNOUT.at("gears"),
+    RUNOUT_PHASE.at("gears"),
     MODULE.at("gears"),
     PRESSURE_ANGLE.at("gears"),
     ADDENDUM.at("gears").also("equal on both gears of a mesh"),

@@ -229,6 +229,30 @@ pub(super) struct MeshElement {
     pub time_speed: f64,
     /// Mesh damping of the (at most two) constant stiffness levels, computed once.
     pub damping_levels: [(f64, f64); 2],
+    /// The kinematic error of the gears' runout along the line of action (`None`: neither
+    /// gear has runout).
+    pub runout: Option<MeshRunout>,
+}
+
+/// The runout of both gears of a mesh: the kinematic error e_k(t) = Σ n·e_g(φ_g(t)) that the
+/// offset pitch centres add to the mesh deflection, φ_g = r_g(t) + γ_g the gear's nominal angle
+/// plus its runout phase (docs/model.md, "Runout").
+#[derive(Debug, Clone, Copy)]
+pub(super) struct MeshRunout {
+    /// Driver (sign +1) and driven gear (sign −1).
+    pub sides: [RunoutSide; 2],
+}
+
+/// One gear's part of [`MeshRunout`]: `cos`·cos φ + `sin`·sin φ [m].
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RunoutSide {
+    pub cos: f64,
+    pub sin: f64,
+    /// Nominal speed Ω_g [rad/s] and speed ratio of the gear (for a ramped reference).
+    pub speed: f64,
+    pub ratio: f64,
+    /// γ_g [rad].
+    pub phase: f64,
 }
 
 /// A shaft between two bodies.
@@ -273,6 +297,9 @@ pub struct Assembly {
     pub reference: Reference,
     /// True when the reference is ramped (else r_i(t) = Ω_i·t).
     pub(super) ramped: bool,
+    /// The guards are affine in the state: no ramped reference, no runout (which adds a function
+    /// of time to δ).
+    pub(super) affine_guards: bool,
     pub(super) bodies: Vec<Body>,
     /// The bodies as the right-hand side solves them: gears with bearings, concentric and
     /// free (the common case, solved without any flag checked)…
@@ -335,7 +362,7 @@ impl Assembly {
         }
         let (bodies, n_dof, n_states) = coordinates(dt, &kin, &reference)?;
         let index = |r: BodyRef| dt.bodies().position(|b| b == r).expect("body exists");
-        let meshes = dt
+        let meshes: Vec<MeshElement> = dt
             .meshes
             .iter()
             .map(|m| {
@@ -343,12 +370,15 @@ impl Assembly {
                     index(BodyRef::Gear(m.driver)),
                     index(BodyRef::Gear(m.driven)),
                 );
+                let runouts =
+                    [&dt.gears[m.driver], &dt.gears[m.driven]].map(|g| (g.runout, g.runout_phase));
                 mesh_element(
                     m,
                     &bodies[a],
                     &bodies[b],
                     kin.gear_sense[m.driver],
                     time_speed,
+                    runouts,
                 )
             })
             .collect();
@@ -378,6 +408,7 @@ impl Assembly {
             n_dof,
             n_states,
             ramped: reference.ramp.is_some(),
+            affine_guards: reference.ramp.is_none() && meshes.iter().all(|m| m.runout.is_none()),
             reference,
             bodies,
             plain,
@@ -468,6 +499,19 @@ impl Assembly {
         angle * m.cycles_per_radian + m.phase_offset
     }
 
+    /// Whether any gear of a mesh has runout (the time series then has `te` columns).
+    pub fn has_runout(&self) -> bool {
+        self.meshes.iter().any(|m| m.runout.is_some())
+    }
+
+    /// Transmission error of mesh `k` as encoders on the two shafts see it [m]:
+    /// R_a·θ_a − R_b·θ_b, without the lateral motion and the runout that the elastic deflection
+    /// δ (`dte`) also holds.
+    pub fn transmission_error(&self, k: usize, y: &[f64]) -> f64 {
+        let m = &self.meshes[k];
+        m.coef[2] * y[m.index[2]] + m.coef[5] * y[m.index[5]]
+    }
+
     /// Time at which a time-phased mesh reaches mesh position `u` [s].
     pub(super) fn time_of_mesh_position(&self, m: &MeshElement, u: f64) -> f64 {
         (u - m.phase_offset) / (m.cycles_per_radian * m.time_speed)
@@ -481,7 +525,7 @@ impl Assembly {
             .iter()
             .map(|m| {
                 m.mode(
-                    Contact::of(m.dte(y), m.law.backlash),
+                    Contact::of(self.deflection_at(m, t, y), m.law.backlash),
                     m.stiffness.segment_at(self.mesh_position(m, t, y)),
                 )
             })
@@ -745,6 +789,7 @@ fn mesh_element(
     b: &Body,
     driver_sense: i8,
     time_speed: f64,
+    runouts: [(f64, f64); 2],
 ) -> MeshElement {
     let alpha = m.geometry.operating_pressure_angle;
     let (sa, ca) = alpha.sin_cos();
@@ -760,6 +805,18 @@ fn mesh_element(
     let (ia, ca) = side(a, 1.0, m.geometry.pinion.base);
     let (ib, cb) = side(b, -1.0, m.geometry.gear.base);
     let cat = |p: [usize; 3], q: [usize; 3]| [p[0], p[1], p[2], q[0], q[1], q[2]];
+    let runout = runouts.iter().any(|&(e, _)| e != 0.0).then(|| MeshRunout {
+        sides: [(a, 1.0, runouts[0]), (b, -1.0, runouts[1])].map(|(body, sign, (e, phase))| {
+            // n·e·(cos φ, s·sin φ), the pitch centre turning with the body in its own sense.
+            RunoutSide {
+                cos: sign * e * nx,
+                sin: sign * e * ny * body.sense as f64,
+                speed: body.speed,
+                ratio: body.ratio,
+                phase,
+            }
+        }),
+    });
     let levels = match &m.stiffness {
         StiffnessModel::Rectangular { single, double, .. } => [*double, *single],
         StiffnessModel::Constant { stiffness } => [*stiffness, *stiffness],
@@ -783,5 +840,6 @@ fn mesh_element(
         cycles_per_radian: m.geometry.pinion.teeth as f64 / TAU,
         time_speed: time_speed * a.ratio,
         damping_levels: levels.map(|k| (k, m.law.damping(k))),
+        runout,
     }
 }

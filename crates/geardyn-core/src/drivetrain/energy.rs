@@ -35,7 +35,7 @@ impl Assembly {
             let k = m
                 .stiffness
                 .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
-            energy += m.law.elastic_energy(m.dte(y), k);
+            energy += m.law.elastic_energy(self.deflection_at(m, t, y), k);
         }
         energy
     }

@@ -48,6 +48,8 @@ impl Drivetrain {
             inertia: body.inertia,
             eccentricity: body.eccentricity,
             eccentricity_phase: body.eccentricity_phase,
+            runout: body.runout,
+            runout_phase: body.runout_phase,
             base_radius: body.base_radius,
             pitch_radius: pitch,
             bearing: Some(Bearing {

@@ -42,6 +42,10 @@ pub struct Gear {
     pub eccentricity: f64,
     /// Initial angle of the eccentricity β [rad], in the gear's own sense.
     pub eccentricity_phase: f64,
+    /// Geometric eccentricity (runout) e [m] of the pitch circle's centre.
+    pub runout: f64,
+    /// Initial angle of the runout γ [rad], in the gear's own sense.
+    pub runout_phase: f64,
     /// Base radius r_b [m]: the lever arm of its meshes.
     pub base_radius: f64,
     /// Pitch radius r [m].

@@ -199,10 +199,54 @@ impl Assembly {
         self.mesh_state_of(m, t, y, mode)
     }
 
+    /// The elastic mesh deflection δ [m] and its rate [m/s]: δ(y) of the coordinates plus, for
+    /// gears with runout, the kinematic error e_k(t) and its rate.
+    #[inline(always)]
+    fn deflection(&self, m: &MeshElement, t: f64, y: &[f64], rates: &[f64]) -> (f64, f64) {
+        let (dte, dte_rate) = (m.dte(y), m.dte_rate(rates));
+        match &m.runout {
+            None => (dte, dte_rate),
+            Some(r) => {
+                let (e, rate) = self.runout_error(r, t);
+                (dte + e, dte_rate + rate)
+            }
+        }
+    }
+
+    /// The elastic mesh deflection δ [m] alone (see [`Self::deflection`]).
+    #[inline(always)]
+    pub(super) fn deflection_at(&self, m: &MeshElement, t: f64, y: &[f64]) -> f64 {
+        match &m.runout {
+            None => m.dte(y),
+            Some(r) => m.dte(y) + self.runout_error(r, t).0,
+        }
+    }
+
+    /// The kinematic error e_k(t) of runout [m] and its rate [m/s]: Σ_g c_g·cos φ_g + s_g·sin φ_g
+    /// over both gears, φ_g = r_g(t) + γ_g their nominal angles (kept out of line: a mesh
+    /// without runout never calls it).
+    #[inline(never)]
+    fn runout_error(&self, r: &super::assembly::MeshRunout, t: f64) -> (f64, f64) {
+        let (mut e, mut rate) = (0.0, 0.0);
+        for s in &r.sides {
+            let (angle, speed) = if self.ramped {
+                (
+                    s.ratio * self.reference.angle(t),
+                    s.ratio * self.reference.speed_at(t),
+                )
+            } else {
+                (s.speed * t, s.speed)
+            };
+            let (sn, cs) = (angle + s.phase).sin_cos();
+            e += s.cos * cs + s.sin * sn;
+            rate += (s.sin * cs - s.cos * sn) * speed;
+        }
+        (e, rate)
+    }
+
     #[inline(always)]
     fn mesh_state_of(&self, m: &MeshElement, t: f64, y: &[f64], mode: &MeshMode) -> MeshState {
-        let dte = m.dte(y);
-        let dte_rate = m.dte_rate(split(y, self.n_dof).1);
+        let (dte, dte_rate) = self.deflection(m, t, y, split(y, self.n_dof).1);
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let force = match mode.contact {
             Contact::Separated => 0.0,
@@ -251,8 +295,7 @@ impl Assembly {
         mode: &MeshMode,
     ) -> f64 {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
-        let dte = m.dte(y);
-        let dte_rate = m.dte_rate(rates);
+        let (dte, dte_rate) = self.deflection(m, t, y, rates);
         m.contact_force(mode.contact, dte, dte_rate, stiffness, damping)
     }
 
@@ -647,7 +690,7 @@ impl Assembly {
             // SAFETY: k < count ≤ meshes.len() (see `count`).
             let m = unsafe { self.meshes.get_unchecked(k) };
             let mode = modes.mode(k);
-            let dte = m.dte(y);
+            let dte = self.deflection_at(m, t, y);
             let b0 = m.law.backlash;
             match mode.contact {
                 Contact::Drive => {
@@ -754,7 +797,7 @@ impl<const N: usize> HybridSystem<N> for Assembly {
     /// a constant reference speed (with a ramp it is quadratic in t, so the bound is not used).
     #[inline(always)]
     fn guards_are_affine(&self, _modes: &Modes) -> bool {
-        !self.ramped
+        self.affine_guards
     }
 
     fn mode_after_guard(&self, which: usize, t: f64, y: &[f64; N], modes: &Modes) -> Modes {

@@ -21,6 +21,11 @@ pub struct GearBody {
     pub eccentricity: f64,
     /// Initial angle of the mass eccentricity β [rad], in the gear's own sense of rotation.
     pub eccentricity_phase: f64,
+    /// Geometric eccentricity (runout) e [m]: offset of the pitch circle's centre from the
+    /// rotation centre.
+    pub runout: f64,
+    /// Initial angle of the runout γ [rad], in the gear's own sense of rotation.
+    pub runout_phase: f64,
     /// Base radius R = r_b [m]: the lever arm of the mesh force.
     pub base_radius: f64,
 }

@@ -41,6 +41,8 @@ pub enum Quantity {
     Dte(usize),
     /// DTE rate of mesh `k` [m/s].
     DteRate(usize),
+    /// Transmission error R_a·θ_a − R_b·θ_b of mesh `k` [m] (written for cases with runout).
+    Te(usize),
     /// Mesh force of mesh `k` [N].
     MeshForce(usize),
     /// Mesh stiffness of mesh `k` [N/m].
@@ -80,6 +82,33 @@ impl Columns {
             name: name.into(),
             quantity,
         });
+    }
+
+    /// The columns of a case in `format` assembled as `a`: [`Columns::pair`] or
+    /// [`Columns::drivetrain`], with the transmission error `te` (`te.<mesh>`) after each
+    /// mesh's DTE rate when a gear has runout.
+    pub fn of(format: crate::case::CaseFormat, a: &Assembly) -> Columns {
+        let mut c = match format {
+            crate::case::CaseFormat::Pair => Columns::pair(),
+            crate::case::CaseFormat::Drivetrain => Columns::drivetrain(a),
+        };
+        if a.has_runout() {
+            for k in (0..a.drivetrain.meshes.len()).rev() {
+                let at = c.0.iter().position(|x| x.quantity == Quantity::DteRate(k));
+                let name = match format {
+                    crate::case::CaseFormat::Pair => "te".to_string(),
+                    crate::case::CaseFormat::Drivetrain => {
+                        format!("te.{}", a.drivetrain.meshes[k].name)
+                    }
+                };
+                let column = Column {
+                    name,
+                    quantity: Quantity::Te(k),
+                };
+                c.0.insert(at.expect("every mesh has a DTE rate") + 1, column);
+            }
+        }
+        c
     }
 
     /// The pair-format columns of the pair.
@@ -156,6 +185,7 @@ pub fn value(a: &Assembly, s: &SampleRef<'_>, q: Quantity) -> f64 {
         Quantity::State(i) => s.state[i],
         Quantity::Dte(k) => s.meshes[k].dte,
         Quantity::DteRate(k) => s.meshes[k].dte_rate,
+        Quantity::Te(k) => a.transmission_error(k, s.state),
         Quantity::MeshForce(k) => s.meshes[k].force,
         Quantity::MeshStiffness(k) => s.meshes[k].stiffness,
         Quantity::Contact(k) => s.meshes[k].contact.code() as f64,

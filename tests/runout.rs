@@ -1,0 +1,172 @@
+//! Runout (geometric eccentricity of a gear's pitch circle) against closed forms: the
+//! transmission error it gives at low speed, the sidebands it puts around the mesh harmonics,
+//! and the checks of its keys.
+
+use geardyn::case::{Case, CaseFile};
+use geardyn::simulation::Recorder;
+use std::f64::consts::TAU;
+
+fn case(sets: &[&str]) -> Case {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/paper.toml");
+    let mut f = CaseFile::read(&path).unwrap();
+    for s in sets {
+        f.set(s).unwrap();
+    }
+    f.resolve().unwrap()
+}
+
+fn record(c: &Case) -> (geardyn::simulation::Simulation, Recorder) {
+    let sim = c.simulation().unwrap();
+    let mut rec = Recorder::default();
+    sim.run(&mut rec).unwrap();
+    (sim, rec)
+}
+
+/// Far below every natural frequency the gears follow the kinematic error of the offset pitch
+/// centres while the mesh force, and with it δ and the bearing deflections, stays constant: the
+/// encoder transmission error R1θ1 − R2θ2 is a constant minus
+/// e_k(t) = e1·sin(φ1 + α) + e2·sin(φ2 − α), φ_i = Ω_i·t + γ_i (the pinion turns
+/// counter-clockwise, the gear clockwise, n = (sin α, cos α)). The dynamic part is of order
+/// (f_shaft / f_lowest mode)² ≈ 1e-3 at 600 rpm.
+#[test]
+fn low_speed_transmission_error_is_minus_the_kinematic_error() {
+    let (e1, e2, g1, g2) = (20e-6, 35e-6, 30f64, -75f64);
+    let c = case(&[
+        "load.input_speed_rpm=600",
+        "mesh.model=\"constant\"",
+        "simulation.transient=0.3",
+        "simulation.duration=0.2",
+        &format!("pinion.runout={e1}"),
+        &format!("gear.runout={e2}"),
+        &format!("pinion.runout_phase_deg={g1}"),
+        &format!("gear.runout_phase_deg={g2}"),
+    ]);
+    let pair = c.pair.as_ref().unwrap();
+    let alpha = pair.line_of_action_angle();
+    let (w1, w2) = (pair.input_speed, pair.output_speed());
+    let (sim, rec) = record(&c);
+    let residual: Vec<f64> = rec
+        .samples()
+        .map(|s| {
+            let te = sim.assembly.transmission_error(0, s.state);
+            let ek = e1 * (w1 * s.t + g1.to_radians() + alpha).sin()
+                + e2 * (w2 * s.t + g2.to_radians() - alpha).sin();
+            te + ek
+        })
+        .collect();
+    let spread = residual.iter().cloned().fold(f64::MIN, f64::max)
+        - residual.iter().cloned().fold(f64::MAX, f64::min);
+    // te itself swings by ~2·(e1 + e2) = 110 µm; what is left is the dynamic part.
+    assert!(spread < 0.01 * (e1 + e2), "residual spread {spread:e} m");
+    // Without the kinematic error the residual would swing by the full error.
+    let te_spread = {
+        let te: Vec<f64> = rec
+            .samples()
+            .map(|s| sim.assembly.transmission_error(0, s.state))
+            .collect();
+        te.iter().cloned().fold(f64::MIN, f64::max) - te.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!(te_spread > 1.5 * (e1 + e2), "te spread {te_spread:e} m");
+}
+
+/// Amplitude of the DFT of `x` (sampled every `dt`) at frequency `f` [Hz].
+fn line(x: &[f64], dt: f64, f: f64) -> f64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for (k, v) in x.iter().enumerate() {
+        let (s, c) = (TAU * f * k as f64 * dt).sin_cos();
+        re += v * c;
+        im -= v * s;
+    }
+    2.0 * (re * re + im * im).sqrt() / x.len() as f64
+}
+
+/// Pinion runout excites the pair once per pinion revolution on top of the rectangular-wave
+/// stiffness's mesh harmonics: the elastic DTE gets a line at f_1 and sidebands at f_m ± f_1
+/// (the classic runout signature), which the healthy pair (period T_m) does not have. Window: whole pinion revolutions (the
+/// pair then repeats, and f_m ± f_1 fall on DFT bins).
+#[test]
+fn pinion_runout_puts_sidebands_around_the_mesh_frequency() {
+    let sets = |e: &str| {
+        [
+            "simulation.transient=0.1".to_string(),
+            "simulation.duration=0.1".to_string(), // 5 pinion revolutions at 3000 rpm
+            format!("pinion.runout={e}"),
+        ]
+    };
+    let amplitudes = |e: &str| {
+        let s = sets(e);
+        let c = case(&s.iter().map(String::as_str).collect::<Vec<_>>());
+        let pair = c.pair.as_ref().unwrap();
+        let (fm, f1) = (pair.mesh_frequency(), pair.input_speed / TAU);
+        let (sim, rec) = record(&c);
+        let dt = sim.grid(0.0).interval;
+        let d: Vec<f64> = rec.samples().map(|s| s.mesh.dte).collect();
+        [fm - f1, fm + f1, f1].map(|f| line(&d, dt, f))
+    };
+    let healthy = amplitudes("0");
+    let faulty = amplitudes("20e-6");
+    for (i, (h, f)) in healthy.iter().zip(&faulty).enumerate() {
+        // 20 µm of runout: lines of 0.1–1 nm at 3000 rpm (the gears follow the kinematic
+        // error almost rigidly, far below the modes); the healthy pair's are rounding noise.
+        assert!(*f > 1e-6 * 20e-6, "line {i}: {f:e} m with runout");
+        assert!(
+            *h < 1e-6 * f,
+            "line {i}: {h:e} m without runout, {f:e} m with"
+        );
+    }
+}
+
+#[test]
+fn runout_keys_are_checked() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/paper.toml");
+    let mut f = CaseFile::read(&path).unwrap();
+    f.set("pinion.runout=-1e-6").unwrap();
+    let e = f.resolve().unwrap_err().to_string();
+    assert!(e.contains("pinion.runout") && e.contains("-1e-6"), "{e}");
+    let mut f = CaseFile::read(&path).unwrap();
+    f.set("gear.runout=0.5").unwrap();
+    let e = f.resolve().unwrap_err().to_string();
+    assert!(
+        e.contains("gear.runout") && e.contains("base radius"),
+        "{e}"
+    );
+}
+
+/// A drivetrain case with runout on one gear writes a `te.<mesh>` column after each mesh's
+/// `dte_rate.<mesh>`, equal to R_a·θ_a − R_b·θ_b of that mesh's gears; without runout it does
+/// not.
+#[test]
+fn drivetrain_cases_with_runout_write_te_per_mesh() {
+    use geardyn::output::timeseries::{value, Columns};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/two-stage.toml");
+    let plain = CaseFile::read(&path).unwrap().resolve().unwrap();
+    let a = plain.assembly().unwrap();
+    let names = |c: &Columns| c.0.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
+    assert!(!names(&Columns::of(plain.format, &a))
+        .iter()
+        .any(|n| n.starts_with("te")));
+    let mut f = CaseFile::read(&path).unwrap();
+    let gear = a.drivetrain.gears[0].name.clone();
+    f.set(&format!("gears.{gear}.runout=1e-5")).unwrap();
+    let c = f.resolve().unwrap();
+    let (sim, rec) = record(&c);
+    let columns = Columns::of(c.format, &sim.assembly);
+    let n = names(&columns);
+    for m in &sim.assembly.drivetrain.meshes {
+        let at = n
+            .iter()
+            .position(|x| *x == format!("dte_rate.{}", m.name))
+            .unwrap();
+        assert_eq!(n[at + 1], format!("te.{}", m.name));
+    }
+    let s = rec.sample(rec.len() / 2);
+    let te = columns
+        .0
+        .iter()
+        .find(|x| x.name.starts_with("te."))
+        .unwrap();
+    assert_eq!(
+        value(&sim.assembly, &s, te.quantity),
+        sim.assembly.transmission_error(0, s.state)
+    );
+}
