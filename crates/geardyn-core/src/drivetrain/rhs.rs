@@ -200,16 +200,24 @@ impl Assembly {
     }
 
     /// The elastic mesh deflection δ [m] and its rate [m/s]: δ(y) of the coordinates plus, for
-    /// gears with runout, the kinematic error e_k(t) and its rate.
+    /// gears with runout, the kinematic error e_k(t) and its rate. `RUNOUT` false: the caller
+    /// knows there is no runout (the unrolled systems, [`Unrolled::new`]), and nothing is
+    /// checked.
     #[inline(always)]
-    fn deflection(&self, m: &MeshElement, t: f64, y: &[f64], rates: &[f64]) -> (f64, f64) {
+    fn deflection<const RUNOUT: bool>(
+        &self,
+        m: &MeshElement,
+        t: f64,
+        y: &[f64],
+        rates: &[f64],
+    ) -> (f64, f64) {
         let (dte, dte_rate) = (m.dte(y), m.dte_rate(rates));
         match &m.runout {
-            None => (dte, dte_rate),
-            Some(r) => {
+            Some(r) if RUNOUT => {
                 let (e, rate) = self.runout_error(r, t);
                 (dte + e, dte_rate + rate)
             }
+            _ => (dte, dte_rate),
         }
     }
 
@@ -246,7 +254,7 @@ impl Assembly {
 
     #[inline(always)]
     fn mesh_state_of(&self, m: &MeshElement, t: f64, y: &[f64], mode: &MeshMode) -> MeshState {
-        let (dte, dte_rate) = self.deflection(m, t, y, split(y, self.n_dof).1);
+        let (dte, dte_rate) = self.deflection::<true>(m, t, y, split(y, self.n_dof).1);
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let force = match mode.contact {
             Contact::Separated => 0.0,
@@ -286,7 +294,7 @@ impl Assembly {
 
     /// Mesh force F_m of mesh `m` in contact mode `mode` (not separated) [N].
     #[inline(always)]
-    fn contact_force_of(
+    fn contact_force_of<const RUNOUT: bool>(
         &self,
         m: &MeshElement,
         t: f64,
@@ -295,7 +303,7 @@ impl Assembly {
         mode: &MeshMode,
     ) -> f64 {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
-        let (dte, dte_rate) = self.deflection(m, t, y, rates);
+        let (dte, dte_rate) = self.deflection::<RUNOUT>(m, t, y, rates);
         m.contact_force(mode.contact, dte, dte_rate, stiffness, damping)
     }
 
@@ -511,7 +519,7 @@ impl Assembly {
         dy: &mut [f64; N],
     ) {
         debug_assert!(self.n_states <= N);
-        debug_assert!(GENERAL || !(self.extras || self.ramped));
+        debug_assert!(GENERAL || !(self.extras || self.ramped || self.has_runout()));
         let n = self.n_dof;
         let extras = GENERAL && self.extras;
         let nominal = self.nominal(t, GENERAL && self.ramped);
@@ -527,7 +535,7 @@ impl Assembly {
             let m = unsafe { self.meshes.get_unchecked(k) };
             let mode = modes.mode(k);
             if mode.contact != Contact::Separated {
-                let f = self.contact_force_of(m, t, y, rates, mode);
+                let f = self.contact_force_of::<GENERAL>(m, t, y, rates, mode);
                 m.apply(f, &mut q);
             }
         }
@@ -690,7 +698,12 @@ impl Assembly {
             // SAFETY: k < count ≤ meshes.len() (see `count`).
             let m = unsafe { self.meshes.get_unchecked(k) };
             let mode = modes.mode(k);
-            let dte = self.deflection_at(m, t, y);
+            // An unrolled system (M fixed) has no runout (`Unrolled::new`).
+            let dte = if M == DYNAMIC {
+                self.deflection_at(m, t, y)
+            } else {
+                m.dte(y)
+            };
             let b0 = m.law.backlash;
             match mode.contact {
                 Contact::Drive => {
@@ -896,7 +909,8 @@ impl<'a, const M: usize, const P: usize, const L: usize> Unrolled<'a, M, P, L> {
             && assembly.plain.len() == P
             && assembly.lateral.len() == L
             && !assembly.extras
-            && !assembly.ramped;
+            && !assembly.ramped
+            && !assembly.has_runout();
         fits.then_some(Unrolled { assembly })
     }
 
