@@ -13,10 +13,13 @@ use crate::analysis::AnalysisError;
 use crate::case::CaseFormat;
 use crate::output::speed_plots::{speed_changes, write_speed_plots};
 use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
+use crate::output::summary::{RunSummary, Signals, Solver};
 use crate::output::timeseries::{self, Columns};
-use crate::output::{summary::RunSummary, write_atomic, write_uncommitted, AtomicFile, OutputDir};
+use crate::output::{write_atomic, write_uncommitted, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv};
+use crate::sweep::single::{
+    analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv, RunAnalysis,
+};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -103,27 +106,32 @@ struct Streamed<R> {
 }
 
 /// Runs `sim`, recording every sample and writing the time series on a second thread; `post`
-/// gets the record, the end and the integration's wall time on this thread while the writer
-/// finishes.
+/// gets the record, the values of the columns `keep` (indices into `columns`, one vector
+/// each), the end and the integration's wall time on this thread while the writer finishes.
 fn run_streaming<R>(
     sim: &Simulation,
     columns: &Columns,
     format: Format,
     out: &OutputDir,
-    post: impl FnOnce(&Recorder, &RunEnd, f64) -> Result<R, CliError>,
+    keep: Vec<usize>,
+    post: impl FnOnce(&Recorder, Vec<Vec<f64>>, &RunEnd, f64) -> Result<R, CliError>,
 ) -> Result<Streamed<R>, CliError> {
     let path = out.join(format.file_name());
     let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
     let count = sim.grid(0.0).count;
     let (tx, rx) = channels();
-    let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx);
+    let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx).keep_columns(keep, count);
     let started = Instant::now();
     let (end, wall, post, written) = std::thread::scope(|s| {
         let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
         sink.close();
-        let post = end.as_ref().ok().map(|end| post(&sink.record, end, wall));
+        let kept = std::mem::take(&mut sink.kept);
+        let post = end
+            .as_ref()
+            .ok()
+            .map(|end| post(&sink.record, kept, end, wall));
         (end, wall, post, writer.join())
     });
     let end = end?;
@@ -163,10 +171,83 @@ fn analysis_failed(e: AnalysisError) -> CliError {
     CliError::Failed(format!("cannot analyse the run: {e}"))
 }
 
+/// The indices in `columns` of [`Signals::PAIR_COLUMNS`], for a pair-format pair whose time
+/// series has them all; else none (the summary then evaluates its signals on the record).
+fn signal_columns(case: &crate::case::Case, columns: &Columns) -> Vec<usize> {
+    let find = |name: &str| columns.0.iter().position(|c| c.name == name);
+    match case.pair {
+        Some(_) => Signals::PAIR_COLUMNS
+            .iter()
+            .map(|n| find(n))
+            .collect::<Option<_>>(),
+        None => None,
+    }
+    .unwrap_or_default()
+}
+
+/// The signals of `summary.json`: the kept columns of a pair, or evaluated on the record.
+fn signals(
+    case: &crate::case::Case,
+    sim: &Simulation,
+    rec: &Recorder,
+    kept: Vec<Vec<f64>>,
+) -> Signals {
+    if kept.len() == Signals::PAIR_COLUMNS.len() {
+        Signals::from_pair_columns(kept)
+    } else {
+        Signals::of(sim, rec, case.pair.is_some())
+    }
+}
+
 /// Writes `text` to `name` in `out`.
 fn write_text(out: &OutputDir, name: &str, text: &[u8]) -> Result<(), CliError> {
     let path = out.join(name);
     write_atomic(&path, |w| w.write_all(text)).map_err(|e| CliError::write(&path, e))
+}
+
+/// What `geardyn run` writes besides the time series.
+struct Results<'a> {
+    sim: &'a Simulation,
+    columns: &'a Columns,
+    rec: &'a Recorder,
+    analysis: &'a RunAnalysis,
+    summary: &'a RunSummary,
+}
+
+/// Commits `spectrum.csv` and writes the other files of a run (the time series is committed),
+/// then the folder's manifest.
+fn write_results(
+    args: &Args,
+    out: OutputDir,
+    r: Results<'_>,
+    spectrum: AtomicFile,
+) -> Result<(), CliError> {
+    if args.format == Format::Npy {
+        let names = r.columns.names_text();
+        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
+    }
+    let spectrum_path = out.join("spectrum.csv");
+    spectrum
+        .commit()
+        .map_err(|e| CliError::write(&spectrum_path, e))?;
+    let path = out.join("poincare.csv");
+    write_atomic(&path, |w| write_poincare_csv(w, r.analysis))
+        .map_err(|e| CliError::write(&path, e))?;
+    let json =
+        serde_json::to_string_pretty(r.summary).map_err(|e| CliError::Failed(e.to_string()))?;
+    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
+    if args.plots {
+        write_run_plots(out.path(), r.rec, r.analysis)
+            .and_then(|()| {
+                if speed_changes(&r.sim.assembly, r.rec) {
+                    write_speed_plots(out.path(), r.sim, r.rec)
+                } else {
+                    Ok(())
+                }
+            })
+            .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
+    }
+    finish_out(out)
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
@@ -185,10 +266,13 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         rel_tol: args.period_tol,
     };
     let spectrum_path = out.join("spectrum.csv");
-    let analyse = |rec: &Recorder, end: &RunEnd, wall: f64| {
+    let analyse = |rec: &Recorder, kept: Vec<Vec<f64>>, end: &RunEnd, wall: f64| {
         std::thread::scope(|s| {
-            let summary =
-                s.spawn(|| RunSummary::new(&case, file.source(), &resolved, &sim, rec, end, wall));
+            let summary = s.spawn(|| {
+                let signals = signals(&case, &sim, rec, kept);
+                let solver = Solver::of(&case, end, wall);
+                RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver)
+            });
             let analysed = analyse_run(&sim, rec, test).map_err(analysis_failed);
             // spectrum.csv is written (not yet committed) while the summary thread works.
             let spectrum = analysed.as_ref().ok().map(|a| {
@@ -212,37 +296,31 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         wall,
         file: series,
         post: (analysis, summary, spectrum),
-    } = run_streaming(&sim, &columns, args.format, &out, analyse)?;
+    } = run_streaming(
+        &sim,
+        &columns,
+        args.format,
+        &out,
+        signal_columns(&case, &columns),
+        analyse,
+    )?;
 
     let series_path = out.join(args.format.file_name());
-    series
-        .commit()
+    let old_series = series
+        .commit_keeping_old()
         .map_err(|e| CliError::write(&series_path, e))?;
-    if args.format == Format::Npy {
-        let names = columns.names_text();
-        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
-    }
-    spectrum
-        .commit()
-        .map_err(|e| CliError::write(&spectrum_path, e))?;
-    let path = out.join("poincare.csv");
-    write_atomic(&path, |w| write_poincare_csv(w, &analysis))
-        .map_err(|e| CliError::write(&path, e))?;
-    let json =
-        serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
-    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
-    if args.plots {
-        write_run_plots(out.path(), &rec, &analysis)
-            .and_then(|()| {
-                if speed_changes(&sim.assembly, &rec) {
-                    write_speed_plots(out.path(), &sim, &rec)
-                } else {
-                    Ok(())
-                }
-            })
-            .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
-    }
-    finish_out(out)?;
+    // The replaced time series is removed on another thread while the other files are written.
+    std::thread::scope(|s| {
+        s.spawn(move || drop(old_series));
+        let results = Results {
+            sim: &sim,
+            columns: &columns,
+            rec: &rec,
+            analysis: &analysis,
+            summary: &summary,
+        };
+        write_results(args, out, results, spectrum)
+    })?;
     let st = &analysis.summary.stats;
     report(format_args!(
         "geardyn run: {} samples, DTE {:.6e} … {:.6e} m, {} ({}, {:.3} impacts/T_m), {} steps in {:.1} ms → {}",

@@ -102,6 +102,9 @@ pub struct StreamRecorder<'a> {
     channel: Option<ToWriter>,
     /// The record of the run (samples and located contact changes).
     pub record: Recorder,
+    kept_columns: Vec<usize>,
+    /// The values of the kept columns ([`StreamRecorder::keep_columns`]), one vector each.
+    pub kept: Vec<Vec<f64>>,
 }
 
 impl<'a> StreamRecorder<'a> {
@@ -123,7 +126,20 @@ impl<'a> StreamRecorder<'a> {
             delivered: 0,
             channel: Some(channel),
             record: Recorder::with_capacity(samples),
+            kept_columns: Vec::new(),
+            kept: Vec::new(),
         }
+    }
+
+    /// Also keeps the values of the columns `columns` (indices into a row) of every sample in
+    /// [`StreamRecorder::kept`], room reserved for `samples`.
+    pub fn keep_columns(mut self, columns: Vec<usize>, samples: usize) -> Self {
+        self.kept = columns
+            .iter()
+            .map(|_| Vec::with_capacity(samples))
+            .collect();
+        self.kept_columns = columns;
+        self
     }
 
     fn send_current(&mut self) {
@@ -161,6 +177,9 @@ impl SampleSink for StreamRecorder<'_> {
         };
         self.columns
             .row(self.assembly, s, &mut RowCells { row, at: 0 });
+        for (kept, &c) in self.kept.iter_mut().zip(&self.kept_columns) {
+            kept.push(row[c]);
+        }
         self.filled += 1;
         self.delivered += 1;
         if self.filled == BLOCK {
@@ -249,6 +268,7 @@ fn flush_if_full(w: &mut impl Write, buf: &mut Vec<u8>) -> io::Result<()> {
 mod tests {
     use super::*;
     use crate::case::Case;
+    use crate::output::summary::Signals;
     use crate::output::timeseries::write_csv;
     use crate::simulation::Simulation;
 
@@ -267,7 +287,12 @@ mod tests {
         let path = dir.path().join("timeseries.csv");
         let count = sim.grid(0.0).count;
         let (tx, rx) = channels();
-        let mut sink = StreamRecorder::new(&sim.assembly, &columns, count, tx);
+        let keep = Signals::PAIR_COLUMNS
+            .iter()
+            .map(|n| columns.0.iter().position(|c| c.name == *n).unwrap())
+            .collect();
+        let mut sink =
+            StreamRecorder::new(&sim.assembly, &columns, count, tx).keep_columns(keep, count);
         let file = AtomicFile::create(&path).unwrap();
         let written = std::thread::scope(|s| {
             let writer = s.spawn(|| write_stream(file, Format::Csv, &columns, count, rx));
@@ -279,5 +304,8 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), expected);
         assert_eq!(sink.record.events, rec.events);
         assert_eq!(sink.record.dte(), rec.dte());
+        // The kept columns are the summary's signals, to the bit.
+        let kept = Signals::from_pair_columns(std::mem::take(&mut sink.kept));
+        assert_eq!(kept, Signals::of(&sim, &rec, true));
     }
 }

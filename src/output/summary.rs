@@ -91,17 +91,32 @@ pub struct RunSummary {
     pub steady_state: Option<crate::sweep::single::RunSteadyState>,
 }
 
-impl RunSummary {
-    /// Builds the summary of a recorded run.
-    pub fn new(
-        case: &Case,
-        source: &str,
-        resolved: &toml::Table,
-        sim: &Simulation,
-        rec: &Recorder,
-        end: &RunEnd,
-        wall_time_s: f64,
-    ) -> Result<Self, AnalysisError> {
+/// The sampled signals whose statistics `summary.json` holds: the grid mesh's DTE and force
+/// and, for a pair-format pair, its four bearing forces, each at every kept sample.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Signals {
+    /// DTE δ [m].
+    pub dte: Vec<f64>,
+    /// Mesh force F_m [N].
+    pub mesh_force: Vec<f64>,
+    /// Bearing forces fx1, fy1, fx2, fy2 [N] (pair-format pair).
+    pub bearing: Option<[Vec<f64>; 4]>,
+}
+
+impl Signals {
+    /// The time-series columns ([`crate::output::timeseries::Columns::pair`]) that hold the
+    /// signals of a pair, in the order [`Signals::from_pair_columns`] takes them.
+    pub const PAIR_COLUMNS: [&'static str; 6] = [
+        "dte",
+        "mesh_force",
+        "bearing_fx1",
+        "bearing_fy1",
+        "bearing_fx2",
+        "bearing_fy2",
+    ];
+
+    /// The signals evaluated on the samples of `rec` (with the bearing forces if `pair`).
+    pub fn of(sim: &Simulation, rec: &Recorder, pair: bool) -> Self {
         let column = |f: &dyn Fn(&crate::simulation::SampleRef) -> f64| -> Vec<f64> {
             rec.samples().map(|s| f(&s)).collect()
         };
@@ -115,19 +130,71 @@ impl RunSummary {
                 }
             })
         };
+        Self {
+            dte: rec.dte(),
+            mesh_force: column(&|s| s.mesh.force),
+            bearing: pair.then(|| [bearing(0), bearing(1), bearing(2), bearing(3)]),
+        }
+    }
+
+    /// The signals of a pair from its time-series columns [`Signals::PAIR_COLUMNS`], in that
+    /// order (the same numbers as [`Signals::of`]: the columns are the same functions of the
+    /// same samples).
+    pub fn from_pair_columns(columns: Vec<Vec<f64>>) -> Self {
+        let [dte, mesh_force, fx1, fy1, fx2, fy2]: [Vec<f64>; 6] = columns
+            .try_into()
+            .expect("the six columns of Signals::PAIR_COLUMNS");
+        Self {
+            dte,
+            mesh_force,
+            bearing: Some([fx1, fy1, fx2, fy2]),
+        }
+    }
+}
+
+impl Solver {
+    /// The solver section of a run of `case` that ended with `end` after `wall_time_s`.
+    pub fn of(case: &Case, end: &RunEnd, wall_time_s: f64) -> Self {
+        let st = &end.statistics;
+        Self {
+            method: match case.simulation.method {
+                crate::dynamics::Method::Dopri5 => "dopri5".into(),
+                crate::dynamics::Method::Rk4 { .. } => "rk4".into(),
+            },
+            rtol: case.simulation.rtol,
+            atol: case.simulation.atol,
+            statistics: *st,
+            rejected_fraction: st.rejected_steps as f64
+                / (st.accepted_steps + st.rejected_steps).max(1) as f64,
+            wall_time_s,
+        }
+    }
+}
+
+impl RunSummary {
+    /// Builds the summary of a recorded run from its `signals` and `solver` section.
+    pub fn new(
+        case: &Case,
+        source: &str,
+        resolved: &toml::Table,
+        sim: &Simulation,
+        rec: &Recorder,
+        signals: &Signals,
+        solver: Solver,
+    ) -> Result<Self, AnalysisError> {
         let grid = sim.grid(0.0);
-        let mesh_force = SignalStats::of(&column(&|s| s.mesh.force))?;
+        let mesh_force = SignalStats::of(&signals.mesh_force)?;
         let pair = case.pair.as_ref();
         let static_force = match pair {
             Some(p) => p.static_mesh_force(),
             None => sim.static_mesh_force(),
         };
-        let bearing_force = match pair {
-            Some(_) => Some(BearingForceStats {
-                fx1: SignalStats::of(&bearing(0))?,
-                fy1: SignalStats::of(&bearing(1))?,
-                fx2: SignalStats::of(&bearing(2))?,
-                fy2: SignalStats::of(&bearing(3))?,
+        let bearing_force = match &signals.bearing {
+            Some([fx1, fy1, fx2, fy2]) => Some(BearingForceStats {
+                fx1: SignalStats::of(fx1)?,
+                fy1: SignalStats::of(fy1)?,
+                fx2: SignalStats::of(fx2)?,
+                fy2: SignalStats::of(fy2)?,
             }),
             None => None,
         };
@@ -135,12 +202,11 @@ impl RunSummary {
             Some(_) => None,
             None => Some(ElementStats::of(sim, rec)?),
         };
-        let st = &end.statistics;
         Ok(Self {
             geardyn_version: env!("CARGO_PKG_VERSION"),
             case: case.name.clone(),
             source: source.to_string(),
-            dte: SignalStats::of(&rec.dte())?,
+            dte: SignalStats::of(&signals.dte)?,
             dynamic_factor: if static_force > 0.0 {
                 mesh_force.max / static_force
             } else {
@@ -157,18 +223,7 @@ impl RunSummary {
             },
             derived: pair.map(DerivedQuantities::of),
             elements,
-            solver: Solver {
-                method: match case.simulation.method {
-                    crate::dynamics::Method::Dopri5 => "dopri5".into(),
-                    crate::dynamics::Method::Rk4 { .. } => "rk4".into(),
-                },
-                rtol: case.simulation.rtol,
-                atol: case.simulation.atol,
-                statistics: *st,
-                rejected_fraction: st.rejected_steps as f64
-                    / (st.accepted_steps + st.rejected_steps).max(1) as f64,
-                wall_time_s,
-            },
+            solver,
             resolved_case: resolved.clone(),
             steady_state: None,
         })
