@@ -17,9 +17,8 @@ use crate::output::summary::{RunSummary, Signals, Solver};
 use crate::output::timeseries::{self, Columns};
 use crate::output::{write_atomic, write_uncommitted, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{
-    analyse_run, write_poincare_csv, write_run_plots, write_spectrum_csv, RunAnalysis,
-};
+use crate::sweep::single::{run_spectrum, steady_stats, RunAnalysis, SpectrumPrefixes};
+use crate::sweep::single::{write_poincare_csv, write_run_plots};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -105,16 +104,19 @@ struct Streamed<R> {
     post: R,
 }
 
-/// Runs `sim`, recording every sample and writing the time series on a second thread; `post`
-/// gets the record, the values of the columns `keep` (indices into `columns`, one vector
-/// each), the end and the integration's wall time on this thread while the writer finishes.
-fn run_streaming<R>(
+/// Runs `sim`, recording every sample and writing the time series on a second thread, which
+/// first runs `side` (while the transient integrates, before the writer gets its first rows);
+/// `post` gets the record, the values of the columns `keep`
+/// (indices into `columns`, one vector each), what `side` made, the end and the integration's
+/// wall time on this thread while the writer finishes.
+fn run_streaming<R, S: Send>(
     sim: &Simulation,
     columns: &Columns,
     format: Format,
     out: &OutputDir,
     keep: Vec<usize>,
-    post: impl FnOnce(&Recorder, Vec<Vec<f64>>, &RunEnd, f64) -> Result<R, CliError>,
+    side: impl FnOnce() -> S + Send,
+    post: impl FnOnce(&Recorder, Vec<Vec<f64>>, S, &RunEnd, f64) -> Result<R, CliError>,
 ) -> Result<Streamed<R>, CliError> {
     let path = out.join(format.file_name());
     let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
@@ -123,15 +125,21 @@ fn run_streaming<R>(
     let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx).keep_columns(keep, count);
     let started = Instant::now();
     let (end, wall, post, written) = std::thread::scope(|s| {
-        let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
+        let (side_tx, side_rx) = std::sync::mpsc::sync_channel(1);
+        let writer = s.spawn(move || {
+            let _ = side_tx.send(side()); // dropped if the integration failed: then unused
+            write_stream(file, format, columns, count, rx)
+        });
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
         sink.close();
         let kept = std::mem::take(&mut sink.kept);
-        let post = end
-            .as_ref()
-            .ok()
-            .map(|end| post(&sink.record, kept, end, wall));
+        let post = end.as_ref().ok().map(|end| {
+            let side = side_rx
+                .recv()
+                .map_err(|_| CliError::Failed("the writer failed".into()))?;
+            post(&sink.record, kept, side, end, wall)
+        });
         (end, wall, post, writer.join())
     });
     let end = end?;
@@ -266,24 +274,28 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         rel_tol: args.period_tol,
     };
     let spectrum_path = out.join("spectrum.csv");
-    let analyse = |rec: &Recorder, kept: Vec<Vec<f64>>, end: &RunEnd, wall: f64| {
+    // The summary and the streamed statistics on a second thread, the spectrum on this one.
+    let analyse = |rec: &Recorder, kept, prefixes: SpectrumPrefixes, end: &RunEnd, wall| {
         std::thread::scope(|s| {
             let summary = s.spawn(|| {
                 let signals = signals(&case, &sim, rec, kept);
                 let solver = Solver::of(&case, end, wall);
-                RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver)
+                let summary =
+                    RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver);
+                (summary, steady_stats(&sim, rec, test))
             });
-            let analysed = analyse_run(&sim, rec, test).map_err(analysis_failed);
+            let spectrum = run_spectrum(&sim, rec).map_err(analysis_failed);
             // spectrum.csv is written (not yet committed) while the summary thread works.
-            let spectrum = analysed.as_ref().ok().map(|a| {
-                write_uncommitted(&spectrum_path, |w| write_spectrum_csv(w, a))
+            let file = spectrum.as_ref().ok().map(|r| {
+                write_uncommitted(&spectrum_path, |w| prefixes.write_csv(w, r))
                     .map_err(|e| CliError::write(&spectrum_path, e))
             });
-            let summary = summary
+            let (summary, stats) = summary
                 .join()
                 .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            let analysis = analysed?;
-            let spectrum = spectrum.expect("analysed")?;
+            let stats = stats.map_err(analysis_failed)?;
+            let analysis = spectrum?.with_stats(stats);
+            let spectrum = file.expect("the spectrum")?;
             let summary = summary
                 .map_err(analysis_failed)?
                 .with_steady_state(analysis.summary.clone());
@@ -302,25 +314,22 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         args.format,
         &out,
         signal_columns(&case, &columns),
+        || SpectrumPrefixes::of(&sim),
         analyse,
     )?;
 
     let series_path = out.join(args.format.file_name());
-    let old_series = series
-        .commit_keeping_old()
+    series
+        .commit()
         .map_err(|e| CliError::write(&series_path, e))?;
-    // The replaced time series is removed on another thread while the other files are written.
-    std::thread::scope(|s| {
-        s.spawn(move || drop(old_series));
-        let results = Results {
-            sim: &sim,
-            columns: &columns,
-            rec: &rec,
-            analysis: &analysis,
-            summary: &summary,
-        };
-        write_results(args, out, results, spectrum)
-    })?;
+    let results = Results {
+        sim: &sim,
+        columns: &columns,
+        rec: &rec,
+        analysis: &analysis,
+        summary: &summary,
+    };
+    write_results(args, out, results, spectrum)?;
     let st = &analysis.summary.stats;
     report(format_args!(
         "geardyn run: {} samples, DTE {:.6e} … {:.6e} m, {} ({}, {:.3} impacts/T_m), {} steps in {:.1} ms → {}",

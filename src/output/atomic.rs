@@ -101,13 +101,6 @@ impl AtomicFile {
 
     /// Makes the file readable by others and renames it onto the target.
     pub fn commit(self) -> io::Result<()> {
-        self.commit_keeping_old().map(drop)
-    }
-
-    /// [`AtomicFile::commit`], except that the replaced file's old content (if any) is left
-    /// to the returned [`Replaced`], which removes it when dropped — on another thread, say:
-    /// removing a 4 MB file takes about 1 ms here.
-    pub fn commit_keeping_old(self) -> io::Result<Replaced> {
         // Temporary files are created owner-only; results are ordinary files readable by others.
         #[cfg(unix)]
         {
@@ -116,33 +109,26 @@ impl AtomicFile {
                 .as_file()
                 .set_permissions(std::fs::Permissions::from_mode(0o644))?;
         }
-        let old = replace(self.tmp, &self.path)?;
+        replace(self.tmp, &self.path)?;
         record_written(&self.path);
-        Ok(Replaced { _old: old })
+        Ok(())
     }
 }
 
-/// The old content of a file replaced by [`AtomicFile::commit_keeping_old`], under a
-/// temporary name: removed when dropped.
-#[derive(Debug)]
-pub struct Replaced {
-    _old: Option<tempfile::TempPath>,
-}
-
-/// Puts `tmp` in the place of `path`: swapped with the old file, whose content is returned
-/// under the temporary name (removed when dropped), or renamed where there is none or the
-/// swap is not supported (see the module docs).
-fn replace(tmp: tempfile::NamedTempFile, path: &Path) -> io::Result<Option<tempfile::TempPath>> {
+/// Puts `tmp` in the place of `path`: swapped with the old file, which is then removed, or
+/// renamed where there is none or the swap is not supported (see the module docs).
+fn replace(tmp: tempfile::NamedTempFile, path: &Path) -> io::Result<()> {
     #[cfg(target_os = "linux")]
     if path.exists() {
         // An error: not supported here, or the old file just went — then a rename.
         if exchange(tmp.path(), path).is_ok() {
-            // `tmp` now names the old content.
-            return Ok(Some(tmp.into_temp_path()));
+            // `tmp` now names the old content: dropping it removes it.
+            drop(tmp);
+            return Ok(());
         }
     }
     tmp.persist(path).map_err(|e| e.error)?;
-    Ok(None)
+    Ok(())
 }
 
 /// Atomically swaps the files `a` and `b` (both must exist).

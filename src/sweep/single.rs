@@ -71,6 +71,17 @@ pub fn analyse_run(
     rec: &Recorder,
     test: PeriodTest,
 ) -> Result<RunAnalysis, AnalysisError> {
+    let stats = steady_stats(sim, rec, test)?;
+    Ok(run_spectrum(sim, rec)?.with_stats(stats))
+}
+
+/// The streamed statistics of [`SteadySink`] over the run recorded in `rec` (the first part
+/// of [`analyse_run`]).
+pub fn steady_stats(
+    sim: &Simulation,
+    rec: &Recorder,
+    test: PeriodTest,
+) -> Result<SteadyState, AnalysisError> {
     let mut sink = SteadySink::new(sim, 0.0, test);
     for (k, s) in rec.samples().enumerate() {
         sink.sample(k, &s);
@@ -78,15 +89,32 @@ pub fn analyse_run(
     for e in &rec.events {
         sink.contact_event(e.mesh, e.t, e.dte, e.before, e.after);
     }
-    let stats = sink.finish().map_err(|_| AnalysisError::Empty {
+    sink.finish().map_err(|_| AnalysisError::Empty {
         what: "kept window",
-    })?;
-    let grid = sim.grid(0.0);
-    let spectrum = amplitude_spectrum(&rec.dte(), grid.interval, Window::Rectangular)?;
+    })
+}
+
+/// Mesh, pinion and gear frequencies [Hz] of `sim`'s grid mesh.
+fn reference_frequencies(sim: &Simulation) -> (f64, f64, f64) {
     let fm = sim.mesh_frequency();
     let (za, zb) = sim.grid_mesh_teeth();
-    let (f1, f2) = (fm / za as f64, fm / zb as f64);
-    let df = spectrum.bin_width();
+    (fm, fm / za as f64, fm / zb as f64)
+}
+
+/// The DTE spectrum part of a [`RunAnalysis`], before the streamed statistics join it.
+pub struct RunSpectrum {
+    spectrum: Spectrum,
+    /// Mesh, pinion and gear frequencies [Hz].
+    frequencies: (f64, f64, f64),
+    mesh_orders: Vec<OrderAmplitude>,
+    peaks: Vec<Peak>,
+}
+
+/// The rest of [`analyse_run`]: the DTE spectrum of the run of `sim` recorded in `rec`.
+pub fn run_spectrum(sim: &Simulation, rec: &Recorder) -> Result<RunSpectrum, AnalysisError> {
+    let grid = sim.grid(0.0);
+    let spectrum = amplitude_spectrum(&rec.dte(), grid.interval, Window::Rectangular)?;
+    let (fm, f1, f2) = reference_frequencies(sim);
     let mesh_orders = super::per_mesh::mesh_orders(&spectrum, fm);
     let peaks = spectrum
         .local_peaks(0.0)
@@ -100,40 +128,57 @@ pub fn analyse_run(
             amplitude_m: a,
         })
         .collect();
-    Ok(RunAnalysis {
-        summary: RunSteadyState {
-            stats,
-            mesh_frequency_hz: fm,
-            pinion_frequency_hz: f1,
-            gear_frequency_hz: f2,
-            spectrum_resolution_hz: df,
-            mesh_orders,
-            peaks,
-        },
+    Ok(RunSpectrum {
         spectrum,
+        frequencies: (fm, f1, f2),
+        mesh_orders,
+        peaks,
     })
 }
+
+impl RunSpectrum {
+    /// The whole analysis, with the streamed statistics `stats`.
+    pub fn with_stats(self, stats: SteadyState) -> RunAnalysis {
+        let (fm, f1, f2) = self.frequencies;
+        RunAnalysis {
+            summary: RunSteadyState {
+                stats,
+                mesh_frequency_hz: fm,
+                pinion_frequency_hz: f1,
+                gear_frequency_hz: f2,
+                spectrum_resolution_hz: self.spectrum.bin_width(),
+                mesh_orders: self.mesh_orders,
+                peaks: self.peaks,
+            },
+            spectrum: self.spectrum,
+        }
+    }
+}
+
+const SPECTRUM_HEADER: &str = "frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m";
 
 /// `spectrum.csv`: `frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m`.
 pub fn write_spectrum_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> {
     let s = &a.summary;
-    writeln!(
-        w,
-        "frequency_hz,mesh_order,pinion_order,gear_order,amplitude_m"
-    )?;
+    let orders = (
+        s.mesh_frequency_hz,
+        s.pinion_frequency_hz,
+        s.gear_frequency_hz,
+    );
+    write_spectrum_rows(w, &a.spectrum, orders)
+}
+
+/// `spectrum.csv` of `spectrum`, in orders of the frequencies `(fm, f1, f2)`.
+fn write_spectrum_rows(
+    w: &mut dyn Write,
+    spectrum: &Spectrum,
+    (fm, f1, f2): (f64, f64, f64),
+) -> io::Result<()> {
+    writeln!(w, "{SPECTRUM_HEADER}")?;
     let mut line = Vec::with_capacity(128);
-    for (f, amp) in a.spectrum.frequency.iter().zip(&a.spectrum.amplitude) {
+    for (f, amp) in spectrum.frequency.iter().zip(&spectrum.amplitude) {
         line.clear();
-        for (i, x) in [
-            *f,
-            f / s.mesh_frequency_hz,
-            f / s.pinion_frequency_hz,
-            f / s.gear_frequency_hz,
-            *amp,
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        for (i, x) in [*f, f / fm, f / f1, f / f2, *amp].into_iter().enumerate() {
             if i > 0 {
                 line.push(b',');
             }
@@ -143,6 +188,73 @@ pub fn write_spectrum_csv(w: &mut dyn Write, a: &RunAnalysis) -> io::Result<()> 
         w.write_all(&line)?;
     }
     Ok(())
+}
+
+/// The part of each `spectrum.csv` row before its amplitude — `frequency_hz,mesh_order,
+/// pinion_order,gear_order,` — which depends only on the output grid: four fifths of the
+/// file's numbers, formatted before the run's spectrum exists (while it integrates).
+#[derive(Debug, Clone, Default)]
+pub struct SpectrumPrefixes {
+    frequency: Vec<f64>,
+    orders: (f64, f64, f64),
+    text: Vec<u8>,
+    ends: Vec<usize>,
+}
+
+impl SpectrumPrefixes {
+    /// The prefixes of the rows of the spectrum of a run of `sim` over its whole output grid
+    /// (the bins of [`amplitude_spectrum`]: k / (n·Δt), k = 0 … n/2).
+    pub fn of(sim: &Simulation) -> Self {
+        let grid = sim.grid(0.0);
+        let df = 1.0 / (grid.count as f64 * grid.interval);
+        let frequency: Vec<f64> = (0..grid.count / 2 + 1).map(|k| k as f64 * df).collect();
+        let (fm, f1, f2) = reference_frequencies(sim);
+        let mut text = Vec::with_capacity(frequency.len() * 84);
+        let mut ends = Vec::with_capacity(frequency.len());
+        for &f in &frequency {
+            for x in [f, f / fm, f / f1, f / f2] {
+                push_exp(&mut text, x);
+                text.push(b',');
+            }
+            ends.push(text.len());
+        }
+        Self {
+            frequency,
+            orders: (fm, f1, f2),
+            text,
+            ends,
+        }
+    }
+
+    /// Whether these are the prefixes of `r`'s rows: the same frequencies and orders, bit for bit.
+    fn fit(&self, r: &RunSpectrum) -> bool {
+        let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
+        let ((a, b, c), (x, y, z)) = (self.orders, r.frequencies);
+        same(a, x)
+            && same(b, y)
+            && same(c, z)
+            && self.frequency.len() == r.spectrum.frequency.len()
+            && (self.frequency.iter().zip(&r.spectrum.frequency)).all(|(x, y)| same(*x, *y))
+    }
+
+    /// [`write_spectrum_csv`] of `r` with the prefixes formatted already (where they fit `r`;
+    /// else the same text formatted in full).
+    pub fn write_csv(&self, w: &mut dyn Write, r: &RunSpectrum) -> io::Result<()> {
+        if !self.fit(r) {
+            return write_spectrum_rows(w, &r.spectrum, r.frequencies);
+        }
+        let mut out = Vec::with_capacity(self.text.len() + 26 * self.ends.len() + 64);
+        out.extend_from_slice(SPECTRUM_HEADER.as_bytes());
+        out.push(b'\n');
+        let mut start = 0;
+        for (&end, &amp) in self.ends.iter().zip(&r.spectrum.amplitude) {
+            out.extend_from_slice(&self.text[start..end]);
+            push_exp(&mut out, amp);
+            out.push(b'\n');
+            start = end;
+        }
+        w.write_all(&out)
+    }
 }
 
 /// `poincare.csv` of a run: `section,k,dte,dte_rate`.
@@ -224,4 +336,38 @@ pub fn write_run_plots(dir: &Path, rec: &Recorder, a: &RunAnalysis) -> Result<()
     .with_series(Series::new("", poincare_dte, poincare_rate, Style::Markers))
     .save(&dir.join("poincare_map"))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+
+    #[test]
+    fn spectrum_csv_with_prefixes_made_before_the_run_is_the_same_text() {
+        let mut case = Case::paper();
+        case.simulation.duration = 0.004;
+        let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
+        let prefixes = SpectrumPrefixes::of(&sim);
+        let mut rec = Recorder::default();
+        sim.run(&mut rec).unwrap();
+        let test = PeriodTest::default();
+        let r = run_spectrum(&sim, &rec).unwrap();
+        assert!(prefixes.fit(&r), "the prefixes fit the run's spectrum");
+        let mut fast = Vec::new();
+        prefixes.write_csv(&mut fast, &r).unwrap();
+        let a = r.with_stats(steady_stats(&sim, &rec, test).unwrap());
+        let mut full = Vec::new();
+        write_spectrum_csv(&mut full, &a).unwrap();
+        assert_eq!(fast, full);
+        // Prefixes of another grid do not fit: the text is formatted in full, the same.
+        case.simulation.duration = 0.005;
+        let other = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
+        let r = run_spectrum(&sim, &rec).unwrap();
+        let wrong = SpectrumPrefixes::of(&other);
+        assert!(!wrong.fit(&r));
+        let mut text = Vec::new();
+        wrong.write_csv(&mut text, &r).unwrap();
+        assert_eq!(text, full);
+    }
 }
