@@ -21,6 +21,7 @@ use crate::sweep::single::{run_spectrum, steady_stats, RunAnalysis, SpectrumPref
 use crate::sweep::single::{write_poincare_csv, write_run_plots};
 use crate::sweep::steady::{PeriodTest, Section};
 use std::path::PathBuf;
+use std::sync::mpsc::Receiver;
 use std::time::Instant;
 
 /// Arguments of `geardyn run`.
@@ -106,8 +107,8 @@ struct Streamed<R> {
 
 /// Runs `sim`, recording every sample and writing the time series on a second thread, which
 /// first runs `side` (while the transient integrates, before the writer gets its first rows);
-/// `post` gets the record, the values of the columns `keep`
-/// (indices into `columns`, one vector each), what `side` made, the end and the integration's
+/// `post` gets the record, the channel on which the writer sends the values of the columns
+/// `keep` (indices into `columns`, one vector each) once it has all rows, what `side` made, the end and the integration's
 /// wall time on this thread while the writer finishes.
 fn run_streaming<R, S: Send>(
     sim: &Simulation,
@@ -116,13 +117,15 @@ fn run_streaming<R, S: Send>(
     out: &OutputDir,
     keep: Vec<usize>,
     side: impl FnOnce() -> S + Send,
-    post: impl FnOnce(&Recorder, Vec<Vec<f64>>, S, &RunEnd, f64) -> Result<R, CliError>,
+    post: impl FnOnce(&Recorder, Receiver<Vec<Vec<f64>>>, S, &RunEnd, f64) -> Result<R, CliError>,
 ) -> Result<Streamed<R>, CliError> {
     let path = out.join(format.file_name());
     let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
     let count = sim.grid(0.0).count;
     let (tx, rx) = channels();
-    let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx).keep_columns(keep, count);
+    let (kept_tx, kept) = std::sync::mpsc::sync_channel(1);
+    let rx = rx.keeping(keep, count, kept_tx);
+    let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx);
     let started = Instant::now();
     let (end, wall, post, written) = std::thread::scope(|s| {
         let (side_tx, side_rx) = std::sync::mpsc::sync_channel(1);
@@ -133,7 +136,6 @@ fn run_streaming<R, S: Send>(
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
         sink.close();
-        let kept = std::mem::take(&mut sink.kept);
         let post = end.as_ref().ok().map(|end| {
             let side = side_rx
                 .recv()
@@ -193,17 +195,17 @@ fn signal_columns(case: &crate::case::Case, columns: &Columns) -> Vec<usize> {
     .unwrap_or_default()
 }
 
-/// The signals of `summary.json`: the kept columns of a pair, or evaluated on the record.
+/// The signals of `summary.json`: the columns of a pair kept by the writer (`kept`), or
+/// evaluated on the record.
 fn signals(
     case: &crate::case::Case,
     sim: &Simulation,
     rec: &Recorder,
-    kept: Vec<Vec<f64>>,
+    kept: Receiver<Vec<Vec<f64>>>,
 ) -> Signals {
-    if kept.len() == Signals::PAIR_COLUMNS.len() {
-        Signals::from_pair_columns(kept)
-    } else {
-        Signals::of(sim, rec, case.pair.is_some())
+    match kept.recv() {
+        Ok(k) if k.len() == Signals::PAIR_COLUMNS.len() => Signals::from_pair_columns(k),
+        _ => Signals::of(sim, rec, case.pair.is_some()),
     }
 }
 
@@ -277,12 +279,15 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     // The summary and the streamed statistics on a second thread, the spectrum on this one.
     let analyse = |rec: &Recorder, kept, prefixes: SpectrumPrefixes, end: &RunEnd, wall| {
         std::thread::scope(|s| {
+            // The streamed statistics first: the writer's kept columns come ~0.3 ms after the
+            // integration.
             let summary = s.spawn(|| {
+                let stats = steady_stats(&sim, rec, test);
                 let signals = signals(&case, &sim, rec, kept);
                 let solver = Solver::of(&case, end, wall);
                 let summary =
                     RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver);
-                (summary, steady_stats(&sim, rec, test))
+                (summary, stats)
             });
             let spectrum = run_spectrum(&sim, rec).map_err(analysis_failed);
             // spectrum.csv is written (not yet committed) while the summary thread works.

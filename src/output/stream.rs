@@ -79,6 +79,48 @@ pub struct ToWriter {
 pub struct FromIntegrator {
     rx: Receiver<Vec<f64>>,
     back: Sender<Vec<f64>>,
+    keep: Keep,
+}
+
+impl FromIntegrator {
+    /// Also keeps the values of the columns `columns` (indices into a row) of all `rows` rows,
+    /// one vector a column, and sends them on `to` once the last block is in (before the
+    /// file's last write). Nothing is sent if writing fails.
+    pub fn keeping(
+        mut self,
+        columns: Vec<usize>,
+        rows: usize,
+        to: SyncSender<Vec<Vec<f64>>>,
+    ) -> Self {
+        self.keep = Keep {
+            kept: columns.iter().map(|_| Vec::with_capacity(rows)).collect(),
+            columns,
+            to: Some(to),
+        };
+        self
+    }
+}
+
+/// Columns the writer keeps ([`FromIntegrator::keeping`]).
+#[derive(Default)]
+struct Keep {
+    columns: Vec<usize>,
+    kept: Vec<Vec<f64>>,
+    to: Option<SyncSender<Vec<Vec<f64>>>>,
+}
+
+impl Keep {
+    fn add(&mut self, block: &[f64], width: usize) {
+        for (kept, &c) in self.kept.iter_mut().zip(&self.columns) {
+            kept.extend(block.chunks(width).map(|row| row[c]));
+        }
+    }
+
+    fn send(self) {
+        if let Some(to) = self.to {
+            let _ = to.send(self.kept); // the receiver may have gone: then unused
+        }
+    }
 }
 
 /// The channels between a [`StreamRecorder`] and [`write_stream`].
@@ -87,7 +129,11 @@ pub fn channels() -> (ToWriter, FromIntegrator) {
     let (back_tx, back_rx) = std::sync::mpsc::channel();
     (
         ToWriter { tx, back: back_rx },
-        FromIntegrator { rx, back: back_tx },
+        FromIntegrator {
+            rx,
+            back: back_tx,
+            keep: Keep::default(),
+        },
     )
 }
 
@@ -102,9 +148,6 @@ pub struct StreamRecorder<'a> {
     channel: Option<ToWriter>,
     /// The record of the run (samples and located contact changes).
     pub record: Recorder,
-    kept_columns: Vec<usize>,
-    /// The values of the kept columns ([`StreamRecorder::keep_columns`]), one vector each.
-    pub kept: Vec<Vec<f64>>,
 }
 
 impl<'a> StreamRecorder<'a> {
@@ -126,20 +169,7 @@ impl<'a> StreamRecorder<'a> {
             delivered: 0,
             channel: Some(channel),
             record: Recorder::with_capacity(samples),
-            kept_columns: Vec::new(),
-            kept: Vec::new(),
         }
-    }
-
-    /// Also keeps the values of the columns `columns` (indices into a row) of every sample in
-    /// [`StreamRecorder::kept`], room reserved for `samples`.
-    pub fn keep_columns(mut self, columns: Vec<usize>, samples: usize) -> Self {
-        self.kept = columns
-            .iter()
-            .map(|_| Vec::with_capacity(samples))
-            .collect();
-        self.kept_columns = columns;
-        self
     }
 
     fn send_current(&mut self) {
@@ -177,9 +207,6 @@ impl SampleSink for StreamRecorder<'_> {
         };
         self.columns
             .row(self.assembly, s, &mut RowCells { row, at: 0 });
-        for (kept, &c) in self.kept.iter_mut().zip(&self.kept_columns) {
-            kept.push(row[c]);
-        }
         self.filled += 1;
         self.delivered += 1;
         if self.filled == BLOCK {
@@ -206,7 +233,7 @@ pub fn write_stream(
     rows: usize,
     channel: FromIntegrator,
 ) -> io::Result<AtomicFile> {
-    let FromIntegrator { rx, back } = channel;
+    let FromIntegrator { rx, back, mut keep } = channel;
     let mut w = file.file();
     let width = columns.0.len().max(1);
     match format {
@@ -216,6 +243,7 @@ pub fn write_stream(
             cells.buf.extend_from_slice(columns.header().as_bytes());
             cells.buf.push(b'\n');
             for block in rx {
+                keep.add(&block, width);
                 for row in block.chunks(width) {
                     for (v, &int) in row.iter().zip(&ints) {
                         if int {
@@ -229,6 +257,7 @@ pub fn write_stream(
                 }
                 let _ = back.send(block); // the integrator may have finished: then dropped
             }
+            keep.send();
             w.write_all(&cells.buf)?;
         }
         Format::Npy => {
@@ -238,6 +267,7 @@ pub fn write_stream(
             let mut cells = NpyCells { buf: header };
             let mut received = 0;
             for block in rx {
+                keep.add(&block, width);
                 received += block.len() / width;
                 for v in &block {
                     cells.num(*v);
@@ -245,6 +275,7 @@ pub fn write_stream(
                 flush_if_full(&mut w, &mut cells.buf)?;
                 let _ = back.send(block);
             }
+            keep.send();
             w.write_all(&cells.buf)?;
             if received != rows {
                 return Err(io::Error::other(format!(
@@ -291,8 +322,9 @@ mod tests {
             .iter()
             .map(|n| columns.0.iter().position(|c| c.name == *n).unwrap())
             .collect();
-        let mut sink =
-            StreamRecorder::new(&sim.assembly, &columns, count, tx).keep_columns(keep, count);
+        let (kept_tx, kept_rx) = std::sync::mpsc::sync_channel(1);
+        let rx = rx.keeping(keep, count, kept_tx);
+        let mut sink = StreamRecorder::new(&sim.assembly, &columns, count, tx);
         let file = AtomicFile::create(&path).unwrap();
         let written = std::thread::scope(|s| {
             let writer = s.spawn(|| write_stream(file, Format::Csv, &columns, count, rx));
@@ -305,7 +337,7 @@ mod tests {
         assert_eq!(sink.record.events, rec.events);
         assert_eq!(sink.record.dte(), rec.dte());
         // The kept columns are the summary's signals, to the bit.
-        let kept = Signals::from_pair_columns(std::mem::take(&mut sink.kept));
+        let kept = Signals::from_pair_columns(kept_rx.recv().unwrap());
         assert_eq!(kept, Signals::of(&sim, &rec, true));
     }
 }
