@@ -5,8 +5,10 @@
 //!
 //! The time series is formatted and written on a second thread while the run integrates
 //! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
-//! When the integration ends, this thread analyses the record (with `summary.json`'s
-//! statistics on a third thread) while the writer finishes the file.
+//! That thread also keeps the columns of `summary.json`'s statistics and, during the transient,
+//! formats the grid-only part of `spectrum.csv`. When the integration ends, this thread computes
+//! the spectrum and writes `spectrum.csv` while a third runs the steady-state and summary
+//! statistics, and the writer finishes the file.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::analysis::AnalysisError;
