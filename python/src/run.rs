@@ -7,7 +7,7 @@ use crate::SimulationError;
 use geardyn_core::analysis::modes::modes_json;
 use geardyn_core::case::CaseFile;
 use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
-use geardyn_core::output::summary::RunSummary;
+use geardyn_core::output::summary::{RunSummary, Signals, Solver};
 use geardyn_core::output::timeseries::{value, Columns};
 use geardyn_core::simulation::Recorder;
 use geardyn_core::sweep::single::{
@@ -77,20 +77,22 @@ fn simulate(
     let wall = started.elapsed().as_secs_f64();
     let analysis =
         analyse_run(&sim, &rec, test).map_err(|e| format!("cannot analyse the run: {e}"))?;
+    let signals = Signals::of(&sim, &rec, case.pair.is_some());
+    let solver = Solver::of(&case, &end, wall);
     let summary = RunSummary::new(
         &case,
         file.source(),
         &resolved.table,
         &sim,
         &rec,
-        &end,
-        wall,
+        &signals,
+        solver,
     )
     .map_err(|e| format!("cannot analyse the run: {e}"))?
     .with_steady_state(analysis.summary.clone());
     let rows: Vec<[f64; 5]> = (analysis.spectrum.frequency.iter())
         .zip(&analysis.spectrum.amplitude)
-        .map(|(f, amp)| spectrum_row(&analysis, *f, *amp))
+        .map(|(f, amp)| spectrum_row(analysis.order_frequencies(), *f, *amp))
         .collect();
     let spectrum = (0..SPECTRUM_COLUMNS.len())
         .map(|j| rows.iter().map(|r| r[j]).collect())

@@ -5,20 +5,25 @@
 //!
 //! The time series is formatted and written on a second thread while the run integrates
 //! ([`crate::output::stream`]); it appears under its name only once the run has succeeded.
-//! When the integration ends, this thread analyses the record (with `summary.json`'s
-//! statistics on a third thread) while the writer finishes the file.
+//! That thread also keeps the columns of `summary.json`'s statistics and, during the transient,
+//! formats the grid-only part of `spectrum.csv`. When the integration ends, this thread computes
+//! the spectrum and writes `spectrum.csv` while a third runs the steady-state and summary
+//! statistics, and the writer finishes the file.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::analysis::AnalysisError;
 use crate::output::speed_plots::{speed_changes, write_speed_plots};
 use crate::output::stream::{channels, write_stream, Format, StreamRecorder};
+use crate::output::summary::{RunSummary, Signals, Solver};
 use crate::output::timeseries::{self, Columns};
-use crate::output::{summary::RunSummary, write_atomic, write_uncommitted, AtomicFile, OutputDir};
+use crate::output::{write_atomic, write_uncommitted, AtomicFile, OutputDir};
 use crate::simulation::{Recorder, RunEnd, Simulation};
-use crate::sweep::single::{analyse_run, write_poincare_csv, write_spectrum_csv};
+use crate::sweep::single::write_poincare_csv;
+use crate::sweep::single::{run_spectrum, steady_stats, RunAnalysis, SpectrumPrefixes};
 use crate::sweep::steady::{PeriodTest, Section};
 use crate::sweep::write_run_plots;
 use std::path::PathBuf;
+use std::sync::mpsc::Receiver;
 use std::time::Instant;
 
 /// Arguments of `geardyn run`.
@@ -102,28 +107,43 @@ struct Streamed<R> {
     post: R,
 }
 
-/// Runs `sim`, recording every sample and writing the time series on a second thread; `post`
-/// gets the record, the end and the integration's wall time on this thread while the writer
-/// finishes.
-fn run_streaming<R>(
+/// Runs `sim`, recording every sample and writing the time series on a second thread, which
+/// first runs `side` (while the transient integrates, before the writer gets its first rows);
+/// `post` gets the record, the channel on which the writer sends the values of the columns
+/// `keep` (indices into `columns`, one vector each) once it has all rows, what `side` made, the end and the integration's
+/// wall time on this thread while the writer finishes.
+fn run_streaming<R, S: Send>(
     sim: &Simulation,
     columns: &Columns,
     format: Format,
     out: &OutputDir,
-    post: impl FnOnce(&Recorder, &RunEnd, f64) -> Result<R, CliError>,
+    keep: Vec<usize>,
+    side: impl FnOnce() -> S + Send,
+    post: impl FnOnce(&Recorder, Receiver<Vec<Vec<f64>>>, S, &RunEnd, f64) -> Result<R, CliError>,
 ) -> Result<Streamed<R>, CliError> {
     let path = out.join(format.file_name());
     let file = AtomicFile::create(&path).map_err(|e| CliError::write(&path, e))?;
     let count = sim.grid(0.0).count;
     let (tx, rx) = channels();
+    let (kept_tx, kept) = std::sync::mpsc::sync_channel(1);
+    let rx = rx.keeping(keep, count, kept_tx);
     let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx);
     let started = Instant::now();
     let (end, wall, post, written) = std::thread::scope(|s| {
-        let writer = s.spawn(|| write_stream(file, format, columns, count, rx));
+        let (side_tx, side_rx) = std::sync::mpsc::sync_channel(1);
+        let writer = s.spawn(move || {
+            let _ = side_tx.send(side()); // dropped if the integration failed: then unused
+            write_stream(file, format, columns, count, rx)
+        });
         let end = sim.run(&mut sink);
         let wall = started.elapsed().as_secs_f64();
         sink.close();
-        let post = end.as_ref().ok().map(|end| post(&sink.record, end, wall));
+        let post = end.as_ref().ok().map(|end| {
+            let side = side_rx
+                .recv()
+                .map_err(|_| CliError::Failed("the writer failed".into()))?;
+            post(&sink.record, kept, side, end, wall)
+        });
         (end, wall, post, writer.join())
     });
     let end = end?;
@@ -163,10 +183,83 @@ fn analysis_failed(e: AnalysisError) -> CliError {
     CliError::Failed(format!("cannot analyse the run: {e}"))
 }
 
+/// The indices in `columns` of [`Signals::PAIR_COLUMNS`], for a pair-format pair whose time
+/// series has them all; else none (the summary then evaluates its signals on the record).
+fn signal_columns(case: &crate::case::Case, columns: &Columns) -> Vec<usize> {
+    let find = |name: &str| columns.0.iter().position(|c| c.name == name);
+    match case.pair {
+        Some(_) => Signals::PAIR_COLUMNS
+            .iter()
+            .map(|n| find(n))
+            .collect::<Option<_>>(),
+        None => None,
+    }
+    .unwrap_or_default()
+}
+
+/// The signals of `summary.json`: the columns of a pair kept by the writer (`kept`), or
+/// evaluated on the record.
+fn signals(
+    case: &crate::case::Case,
+    sim: &Simulation,
+    rec: &Recorder,
+    kept: Receiver<Vec<Vec<f64>>>,
+) -> Signals {
+    match kept.recv() {
+        Ok(k) if k.len() == Signals::PAIR_COLUMNS.len() => Signals::from_pair_columns(k),
+        _ => Signals::of(sim, rec, case.pair.is_some()),
+    }
+}
+
 /// Writes `text` to `name` in `out`.
 fn write_text(out: &OutputDir, name: &str, text: &[u8]) -> Result<(), CliError> {
     let path = out.join(name);
     write_atomic(&path, |w| w.write_all(text)).map_err(|e| CliError::write(&path, e))
+}
+
+/// What `geardyn run` writes besides the time series.
+struct Results<'a> {
+    sim: &'a Simulation,
+    columns: &'a Columns,
+    rec: &'a Recorder,
+    analysis: &'a RunAnalysis,
+    summary: &'a RunSummary,
+}
+
+/// Commits `spectrum.csv` and writes the other files of a run (the time series is committed),
+/// then the folder's manifest.
+fn write_results(
+    args: &Args,
+    out: OutputDir,
+    r: Results<'_>,
+    spectrum: AtomicFile,
+) -> Result<(), CliError> {
+    if args.format == Format::Npy {
+        let names = r.columns.names_text();
+        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
+    }
+    let spectrum_path = out.join("spectrum.csv");
+    spectrum
+        .commit()
+        .map_err(|e| CliError::write(&spectrum_path, e))?;
+    let path = out.join("poincare.csv");
+    write_atomic(&path, |w| write_poincare_csv(w, r.analysis))
+        .map_err(|e| CliError::write(&path, e))?;
+    let json =
+        serde_json::to_string_pretty(r.summary).map_err(|e| CliError::Failed(e.to_string()))?;
+    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
+    if args.plots {
+        write_run_plots(out.path(), r.rec, r.analysis)
+            .and_then(|()| {
+                if speed_changes(&r.sim.assembly, r.rec) {
+                    write_speed_plots(out.path(), r.sim, r.rec)
+                } else {
+                    Ok(())
+                }
+            })
+            .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
+    }
+    finish_out(out)
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
@@ -182,21 +275,31 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         rel_tol: args.period_tol,
     };
     let spectrum_path = out.join("spectrum.csv");
-    let analyse = |rec: &Recorder, end: &RunEnd, wall: f64| {
+    // The summary and the streamed statistics on a second thread, the spectrum on this one.
+    let analyse = |rec: &Recorder, kept, prefixes: SpectrumPrefixes, end: &RunEnd, wall| {
         std::thread::scope(|s| {
-            let summary =
-                s.spawn(|| RunSummary::new(&case, file.source(), &resolved, &sim, rec, end, wall));
-            let analysed = analyse_run(&sim, rec, test).map_err(analysis_failed);
+            // The streamed statistics first: the writer's kept columns come ~0.3 ms after the
+            // integration.
+            let summary = s.spawn(|| {
+                let stats = steady_stats(&sim, rec, test);
+                let signals = signals(&case, &sim, rec, kept);
+                let solver = Solver::of(&case, end, wall);
+                let summary =
+                    RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver);
+                (summary, stats)
+            });
+            let spectrum = run_spectrum(&sim, rec).map_err(analysis_failed);
             // spectrum.csv is written (not yet committed) while the summary thread works.
-            let spectrum = analysed.as_ref().ok().map(|a| {
-                write_uncommitted(&spectrum_path, |w| write_spectrum_csv(w, a))
+            let file = spectrum.as_ref().ok().map(|r| {
+                write_uncommitted(&spectrum_path, |w| prefixes.write_csv(w, r))
                     .map_err(|e| CliError::write(&spectrum_path, e))
             });
-            let summary = summary
+            let (summary, stats) = summary
                 .join()
                 .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            let analysis = analysed?;
-            let spectrum = spectrum.expect("analysed")?;
+            let stats = stats.map_err(analysis_failed)?;
+            let analysis = spectrum?.with_stats(stats);
+            let spectrum = file.expect("the spectrum")?;
             let summary = summary
                 .map_err(analysis_failed)?
                 .with_steady_state(analysis.summary.clone());
@@ -209,37 +312,28 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         wall,
         file: series,
         post: (analysis, summary, spectrum),
-    } = run_streaming(&sim, &columns, args.format, &out, analyse)?;
+    } = run_streaming(
+        &sim,
+        &columns,
+        args.format,
+        &out,
+        signal_columns(&case, &columns),
+        || SpectrumPrefixes::of(&sim),
+        analyse,
+    )?;
 
     let series_path = out.join(args.format.file_name());
     series
         .commit()
         .map_err(|e| CliError::write(&series_path, e))?;
-    if args.format == Format::Npy {
-        let names = columns.names_text();
-        write_text(&out, "timeseries.columns.txt", names.as_bytes())?;
-    }
-    spectrum
-        .commit()
-        .map_err(|e| CliError::write(&spectrum_path, e))?;
-    let path = out.join("poincare.csv");
-    write_atomic(&path, |w| write_poincare_csv(w, &analysis))
-        .map_err(|e| CliError::write(&path, e))?;
-    let json =
-        serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
-    write_text(&out, "summary.json", (json + "\n").as_bytes())?;
-    if args.plots {
-        write_run_plots(out.path(), &rec, &analysis)
-            .and_then(|()| {
-                if speed_changes(&sim.assembly, &rec) {
-                    write_speed_plots(out.path(), &sim, &rec)
-                } else {
-                    Ok(())
-                }
-            })
-            .map_err(|e| CliError::Failed(format!("cannot draw the plots: {e}")))?;
-    }
-    finish_out(out)?;
+    let results = Results {
+        sim: &sim,
+        columns: &columns,
+        rec: &rec,
+        analysis: &analysis,
+        summary: &summary,
+    };
+    write_results(args, out, results, spectrum)?;
     let st = &analysis.summary.stats;
     report(format_args!(
         "geardyn run: {} samples, DTE {:.6e} … {:.6e} m, {} ({}, {:.3} impacts/T_m), {} steps in {:.1} ms → {}",
