@@ -467,86 +467,24 @@ pub fn run(
         .into_iter()
         .filter(|t| options.shard.is_none_or(|(i, n)| t.number % n == i))
         .collect();
-    let manifest = Manifest {
-        geardyn_version: env!("CARGO_PKG_VERSION").into(),
-        spec: spec.clone(),
-        case: toml::to_string(base.table()).unwrap_or_default(),
-        shard: options.shard,
-        total_points: spec.points().len(),
-    };
-    let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("points.journal");
-    let manifest_text =
-        serde_json::to_string_pretty(&manifest).expect("manifest serialises") + "\n";
-
-    let done = open_journal(
-        &manifest_path,
-        &journal_path,
-        &manifest_text,
-        options.resume,
-    )?;
-    // Appended to, not written atomically: listed for the folder's manifest here.
-    crate::output::record_written(&journal_path);
-
-    let mut journal = OpenOptions::new()
-        .append(true)
-        .open(&journal_path)
-        .map_err(io_err(&journal_path))?;
-    journal
-        .seek(io::SeekFrom::End(0))
-        .map_err(io_err(&journal_path))?;
-    let journal = Mutex::new(journal);
-    let counters = Mutex::new((0usize, None::<io::Error>));
-    let limit = options.limit.unwrap_or(usize::MAX);
-    let columns = table::Columns::of(spec);
-
-    let work = |task: &Task| {
-        // Skip the journaled prefix; continue from its last carry.
-        let mut carry = None;
-        let mut first = 0;
-        for (k, p) in task.points.iter().enumerate() {
-            match done.get(&p.index) {
-                Some(l) => {
-                    carry = l.carry.as_deref().and_then(Carry::from_hex);
-                    first = k + 1;
-                }
-                None => break,
-            }
-        }
-        for p in &task.points[first..] {
-            {
-                let mut c = counters.lock().unwrap();
-                let cancelled = options
-                    .cancel
-                    .as_ref()
-                    .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
-                if c.0 >= limit || cancelled {
-                    return;
-                }
-                c.0 += 1;
-            }
-            let r = compute_point(spec, base, p, carry.take());
-            carry = r.carry.clone();
-            let line = JournalLine {
-                point: p.index,
-                row: columns.row(&r),
-                poincare: columns.poincare(&r),
-                carry: r.carry.as_ref().map(Carry::to_hex),
-            };
-            let mut text = serde_json::to_string(&line).expect("journal line serialises");
-            text.push('\n');
-            let written = {
-                let mut j = journal.lock().unwrap();
-                j.write_all(text.as_bytes()).and_then(|_| j.flush())
-            };
-            if let Err(e) = written {
-                counters.lock().unwrap().1.get_or_insert(e);
-                return;
-            }
-            on_point(&r);
-        }
+    let (done, journal) = start_journal(spec, base, dir, &journal_path, options)?;
+    let worker = Worker {
+        spec,
+        base,
+        options,
+        on_point,
+        done,
+        journal: Mutex::new(journal),
+        counters: Mutex::new((0, None)),
+        columns: table::Columns::of(spec),
     };
-    let run_all = || tasks.par_iter().with_max_len(1).for_each(work);
+    let run_all = || {
+        tasks
+            .par_iter()
+            .with_max_len(1)
+            .for_each(|t| worker.task(t))
+    };
     match options.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -555,6 +493,13 @@ pub fn run(
             .install(run_all),
         None => run_all(),
     }
+    let Worker {
+        counters,
+        columns,
+        journal,
+        ..
+    } = worker;
+    drop(journal); // closed before the tables are read back from it
     let (computed, write_error) = counters.into_inner().unwrap();
     if let Some(e) = write_error {
         return Err(SweepError::Io {
@@ -562,8 +507,6 @@ pub fn run(
             source: e,
         });
     }
-    drop(journal);
-
     let expected: Vec<usize> = tasks
         .iter()
         .flat_map(|t| t.points.iter().map(|p| p.index))
@@ -576,6 +519,109 @@ pub fn run(
         computed,
         options.plots,
     )
+}
+
+/// Writes `sweep.json` and opens `points.journal` for appending: with `resume`, the lines
+/// already done (the folder checked to hold the same sweep).
+fn start_journal(
+    spec: &SweepSpec,
+    base: &CaseFile,
+    dir: &Path,
+    journal_path: &Path,
+    options: &RunOptions,
+) -> Result<(std::collections::BTreeMap<usize, JournalLine>, File), SweepError> {
+    let manifest = Manifest {
+        geardyn_version: env!("CARGO_PKG_VERSION").into(),
+        spec: spec.clone(),
+        case: toml::to_string(base.table()).unwrap_or_default(),
+        shard: options.shard,
+        total_points: spec.points().len(),
+    };
+    let manifest_path = dir.join("sweep.json");
+    let manifest_text =
+        serde_json::to_string_pretty(&manifest).expect("manifest serialises") + "\n";
+    let done = open_journal(&manifest_path, journal_path, &manifest_text, options.resume)?;
+    // Appended to, not written atomically: listed for the folder's manifest here.
+    crate::output::record_written(journal_path);
+    let mut journal = OpenOptions::new()
+        .append(true)
+        .open(journal_path)
+        .map_err(io_err(journal_path))?;
+    journal
+        .seek(io::SeekFrom::End(0))
+        .map_err(io_err(journal_path))?;
+    Ok((done, journal))
+}
+
+/// What the sweep's threads share: the sweep, the journal and the counts.
+struct Worker<'a> {
+    spec: &'a SweepSpec,
+    base: &'a CaseFile,
+    options: &'a RunOptions,
+    on_point: &'a (dyn Fn(&PointResult) + Sync),
+    /// Points journaled before (`resume`).
+    done: std::collections::BTreeMap<usize, JournalLine>,
+    journal: Mutex<File>,
+    /// Points computed now, and the first journal write error.
+    counters: Mutex<(usize, Option<io::Error>)>,
+    columns: table::Columns,
+}
+
+impl Worker<'_> {
+    /// Computes the points of `task` that are not journaled yet, in order, each continuing from
+    /// the last one's carry; stops at the limit, when cancelled, or on a write error.
+    fn task(&self, task: &Task) {
+        // Skip the journaled prefix; continue from its last carry.
+        let mut carry = None;
+        let mut first = 0;
+        for (k, p) in task.points.iter().enumerate() {
+            match self.done.get(&p.index) {
+                Some(l) => {
+                    carry = l.carry.as_deref().and_then(Carry::from_hex);
+                    first = k + 1;
+                }
+                None => break,
+            }
+        }
+        for p in &task.points[first..] {
+            if !self.may_start() {
+                return;
+            }
+            let r = compute_point(self.spec, self.base, p, carry.take());
+            carry = r.carry.clone();
+            if let Err(e) = self.journal(p, &r) {
+                self.counters.lock().unwrap().1.get_or_insert(e);
+                return;
+            }
+            (self.on_point)(&r);
+        }
+    }
+
+    /// Counts a point about to start, unless the limit is reached or the sweep is cancelled.
+    fn may_start(&self) -> bool {
+        let mut c = self.counters.lock().unwrap();
+        let cancelled = (self.options.cancel.as_ref())
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
+        if c.0 >= self.options.limit.unwrap_or(usize::MAX) || cancelled {
+            return false;
+        }
+        c.0 += 1;
+        true
+    }
+
+    /// Appends the finished point `r` to the journal, whole, and flushes.
+    fn journal(&self, p: &Point, r: &PointResult) -> io::Result<()> {
+        let line = JournalLine {
+            point: p.index,
+            row: self.columns.row(r),
+            poincare: self.columns.poincare(r),
+            carry: r.carry.as_ref().map(Carry::to_hex),
+        };
+        let mut text = serde_json::to_string(&line).expect("journal line serialises");
+        text.push('\n');
+        let mut j = self.journal.lock().unwrap();
+        j.write_all(text.as_bytes()).and_then(|_| j.flush())
+    }
 }
 
 /// Writes the tables (and plots) when every point of `expected` is in the journal.
