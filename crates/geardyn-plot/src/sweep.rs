@@ -2,7 +2,7 @@
 //! `poincare.csv`.
 
 use crate::figure::{Figure, Heatmap, Legend, Series, Style};
-use geardyn_core::sweep::{read_table, Manifest};
+use geardyn_core::sweep::{read_table, Axis, Manifest, Table};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -55,8 +55,6 @@ pub fn plots(dir: &Path) -> Result<(), String> {
     let text = std::fs::read_to_string(dir.join("sweep.json")).map_err(|e| e.to_string())?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| e.to_string())?;
     let pts = read_table(&dir.join("points.csv")).map_err(|e| e.to_string())?;
-    let key = m.spec.axis.key.clone();
-    let x = pts.numbers(&key);
     let dirs = pts.texts("direction");
     let mut names: Vec<String> = Vec::new();
     for d in &dirs {
@@ -64,146 +62,167 @@ pub fn plots(dir: &Path) -> Result<(), String> {
             names.push(d.clone());
         }
     }
-    let um = 1e6;
-    let section = m.spec.period_test.section.name();
-    if let Some(a2) = &m.spec.axis2 {
-        let key2 = a2.key.clone();
-        let x1 = m.spec.axis.values();
-        let x2 = a2.values();
-        let y = pts.numbers(&key2);
-        let p2p = pts.numbers("dte_p2p");
-        let regime = pts.texts("regime");
-        let status = pts.texts("status");
+    let s = Swept {
+        dir,
+        m: &m,
+        pts: &pts,
+        dirs: &dirs,
+        names: &names,
+    };
+    match &m.spec.axis2 {
+        Some(a2) => s.maps(a2),
+        None => {
+            let figure = |title: String, y: &str| {
+                Figure::new(title, label_of(&m.spec.axis.key), y)
+                    .with_log_x(m.spec.axis.log)
+                    .with_min_y_span(noise_span_um(&m.case))
+                    .with_legend(Legend::Auto)
+            };
+            s.responses(&figure)?;
+            s.bifurcation(&figure)
+        }
+    }
+}
+
+const UM: f64 = 1e6;
+
+/// A finished sweep folder being drawn: its manifest, points and the directions in them.
+struct Swept<'a> {
+    dir: &'a Path,
+    m: &'a Manifest,
+    pts: &'a Table,
+    /// Direction of each point, and the distinct directions in order.
+    dirs: &'a [String],
+    names: &'a [String],
+}
+
+impl Swept<'_> {
+    /// A two-parameter grid: `regime_map_<direction>` and `p2p_map_<direction>`.
+    fn maps(&self, a2: &Axis) -> Result<(), String> {
+        let (key, key2) = (&self.m.spec.axis.key, &a2.key);
+        let (x, y) = (self.pts.numbers(key), self.pts.numbers(key2));
+        let p2p = self.pts.numbers("dte_p2p");
+        let regime = self.pts.texts("regime");
+        let status = self.pts.texts("status");
         let cats = geardyn_core::analysis::ImpactRegime::ALL.map(|r| r.name());
         // Plot axes must increase.
-        let mut sx = x1.clone();
+        let mut sx = self.m.spec.axis.values();
         sx.sort_by(f64::total_cmp);
-        let mut sy = x2.clone();
+        let mut sy = a2.values();
         sy.sort_by(f64::total_cmp);
         let find = |v: &[f64], a: f64| v.iter().position(|&b| b == a);
-        for name in &names {
+        let logs = (self.m.spec.axis.log, a2.log);
+        for name in self.names {
             let mut rv = vec![f64::NAN; sx.len() * sy.len()];
             let mut pv = vec![f64::NAN; sx.len() * sy.len()];
-            for k in 0..pts.rows.len() {
-                if &dirs[k] != name {
-                    continue;
-                }
+            for k in (0..self.pts.rows.len()).filter(|&k| &self.dirs[k] == name) {
                 if let (Some(i), Some(j)) = (find(&sx, x[k]), find(&sy, y[k])) {
                     let c = j * sx.len() + i;
                     if status[k] == "ok" {
-                        rv[c] = cats
-                            .iter()
-                            .position(|s| *s == regime[k])
+                        rv[c] = (cats.iter().position(|s| *s == regime[k]))
                             .map_or(f64::NAN, |p| p as f64);
-                        pv[c] = p2p[k] * um;
+                        pv[c] = p2p[k] * UM;
                     }
                 }
             }
-            Heatmap::new(
-                format!("impact regime ({name})"),
-                label_of(&key),
-                label_of(&key2),
-                sx.clone(),
-                sy.clone(),
-                rv,
-            )
-            .with_categories(cats)
-            .with_log_axes(m.spec.axis.log, a2.log)
-            .save(&dir.join(format!("regime_map_{name}")))
-            .map_err(|e| e.to_string())?;
-            Heatmap::new(
-                format!("DTE peak-to-peak ({name})"),
-                label_of(&key),
-                label_of(&key2),
-                sx.clone(),
-                sy.clone(),
-                pv,
-            )
-            .with_colorbar_label("DTE p2p [µm]")
-            .with_log_axes(m.spec.axis.log, a2.log)
-            .save(&dir.join(format!("p2p_map_{name}")))
-            .map_err(|e| e.to_string())?;
+            let map = |title: String, v: Vec<f64>| {
+                Heatmap::new(
+                    title,
+                    label_of(key),
+                    label_of(key2),
+                    sx.clone(),
+                    sy.clone(),
+                    v,
+                )
+                .with_log_axes(logs.0, logs.1)
+            };
+            map(format!("impact regime ({name})"), rv)
+                .with_categories(cats)
+                .save(&self.dir.join(format!("regime_map_{name}")))
+                .map_err(|e| e.to_string())?;
+            map(format!("DTE peak-to-peak ({name})"), pv)
+                .with_colorbar_label("DTE p2p [µm]")
+                .save(&self.dir.join(format!("p2p_map_{name}")))
+                .map_err(|e| e.to_string())?;
         }
-        return Ok(());
+        Ok(())
     }
 
-    let p2p = pts.numbers("dte_p2p");
-    let rms = pts.numbers("dte_std");
-    let floor = noise_span_um(&m.case);
-    let title = |what: &str| {
-        if is_speed(&key) {
-            format!("frequency response: {what}")
-        } else {
-            format!("{what} vs {key}")
+    /// One parameter: `frequency_response` (DTE p2p) and `frequency_response_rms` (its std),
+    /// one line per direction.
+    fn responses(&self, figure: &dyn Fn(String, &str) -> Figure) -> Result<(), String> {
+        let key = &self.m.spec.axis.key;
+        let x = self.pts.numbers(key);
+        let p2p = self.pts.numbers("dte_p2p");
+        let rms = self.pts.numbers("dte_std");
+        let title = |what: &str| {
+            if is_speed(key) {
+                format!("frequency response: {what}")
+            } else {
+                format!("{what} vs {key}")
+            }
+        };
+        let mut fr = figure(title("DTE peak-to-peak"), "DTE peak-to-peak [µm]");
+        let mut fr_rms = figure(
+            title("DTE standard deviation"),
+            "DTE standard deviation [µm]",
+        );
+        for name in self.names {
+            let mut xs: Vec<(f64, f64, f64)> = (0..x.len())
+                .filter(|&k| &self.dirs[k] == name)
+                .map(|k| (x[k], p2p[k] * UM, rms[k] * UM))
+                .collect();
+            xs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let c = direction_color(name);
+            let line = |y: fn(&(f64, f64, f64)) -> f64| {
+                Series::new(
+                    format!("sweep {name}"),
+                    xs.iter().map(|v| v.0).collect::<Vec<_>>(),
+                    xs.iter().map(y).collect::<Vec<_>>(),
+                    Style::LineMarkers,
+                )
+                .color(c)
+            };
+            fr = fr.with_series(line(|v| v.1));
+            fr_rms = fr_rms.with_series(line(|v| v.2));
         }
-    };
-    let figure = |title: String, y: &str| {
-        Figure::new(title, label_of(&key), y)
-            .with_log_x(m.spec.axis.log)
-            .with_min_y_span(floor)
-            .with_legend(Legend::Auto)
-    };
-    let mut fr = figure(title("DTE peak-to-peak"), "DTE peak-to-peak [µm]");
-    let mut fr_rms = figure(
-        title("DTE standard deviation"),
-        "DTE standard deviation [µm]",
-    );
-    for name in &names {
-        let mut xs: Vec<(f64, f64, f64)> = (0..x.len())
-            .filter(|&k| &dirs[k] == name)
-            .map(|k| (x[k], p2p[k] * um, rms[k] * um))
-            .collect();
-        xs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let c = direction_color(name);
-        fr = fr.with_series(
-            Series::new(
-                format!("sweep {name}"),
-                xs.iter().map(|v| v.0).collect::<Vec<_>>(),
-                xs.iter().map(|v| v.1).collect::<Vec<_>>(),
-                Style::LineMarkers,
-            )
-            .color(c),
-        );
-        fr_rms = fr_rms.with_series(
-            Series::new(
-                format!("sweep {name}"),
-                xs.iter().map(|v| v.0).collect::<Vec<_>>(),
-                xs.iter().map(|v| v.2).collect::<Vec<_>>(),
-                Style::LineMarkers,
-            )
-            .color(c),
-        );
+        fr.save(&self.dir.join("frequency_response"))
+            .map_err(|e| e.to_string())?;
+        fr_rms
+            .save(&self.dir.join("frequency_response_rms"))
+            .map_err(|e| e.to_string())?;
+        Ok(())
     }
-    fr.save(&dir.join("frequency_response"))
-        .map_err(|e| e.to_string())?;
-    fr_rms
-        .save(&dir.join("frequency_response_rms"))
-        .map_err(|e| e.to_string())?;
 
-    let pc = read_table(&dir.join("poincare.csv")).map_err(|e| e.to_string())?;
-    let px = pc.numbers(&key);
-    let pd = pc.numbers("dte");
-    let pdir = pc.texts("direction");
-    let mut by: HashMap<&str, (Vec<f64>, Vec<f64>)> = HashMap::new();
-    for k in 0..px.len() {
-        let e = by.entry(pdir[k].as_str()).or_default();
-        e.0.push(px[k]);
-        e.1.push(pd[k] * um);
-    }
-    let mut bif = figure(
-        format!("bifurcation diagram: Poincaré DTE once per {section} period"),
-        "Poincaré DTE δ [µm]",
-    );
-    for name in &names {
-        if let Some((a, b)) = by.remove(name.as_str()) {
-            bif = bif.with_series(
-                Series::dots(format!("sweep {name}"), a, b).color(direction_color(name)),
-            );
+    /// One parameter: `bifurcation`, the Poincaré DTE of every point against the parameter.
+    fn bifurcation(&self, figure: &dyn Fn(String, &str) -> Figure) -> Result<(), String> {
+        let key = &self.m.spec.axis.key;
+        let pc = read_table(&self.dir.join("poincare.csv")).map_err(|e| e.to_string())?;
+        let px = pc.numbers(key);
+        let pd = pc.numbers("dte");
+        let pdir = pc.texts("direction");
+        let mut by: HashMap<&str, (Vec<f64>, Vec<f64>)> = HashMap::new();
+        for k in 0..px.len() {
+            let e = by.entry(pdir[k].as_str()).or_default();
+            e.0.push(px[k]);
+            e.1.push(pd[k] * UM);
         }
+        let section = self.m.spec.period_test.section.name();
+        let mut bif = figure(
+            format!("bifurcation diagram: Poincaré DTE once per {section} period"),
+            "Poincaré DTE δ [µm]",
+        );
+        for name in self.names {
+            if let Some((a, b)) = by.remove(name.as_str()) {
+                bif = bif.with_series(
+                    Series::dots(format!("sweep {name}"), a, b).color(direction_color(name)),
+                );
+            }
+        }
+        bif.save(&self.dir.join("bifurcation"))
+            .map_err(|e| e.to_string())?;
+        Ok(())
     }
-    bif.save(&dir.join("bifurcation"))
-        .map_err(|e| e.to_string())?;
-    Ok(())
 }
 
 #[cfg(test)]
