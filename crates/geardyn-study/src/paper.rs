@@ -793,14 +793,7 @@ pub fn run_study(
     progress: &(dyn Fn() + Sync),
 ) -> Result<StudyResult, StudyError> {
     let started = std::time::Instant::now();
-    if config.levels.first() != Some(&0.0) || config.levels.len() < 2 {
-        return Err(StudyError::Config(
-            "levels must start with 0 and hold at least one ρ > 0".into(),
-        ));
-    }
-    if config.phases_deg.is_empty() {
-        return Err(StudyError::Config("phases_deg is empty".into()));
-    }
+    check_config(config)?;
     let (base, resolved) = config.base.resolve_both()?;
     let derived = DerivedQuantities::of(pair_of(&base));
     let modes: Vec<(f64, f64)> = Assembly::of_pair(pair_of(&base))
@@ -810,9 +803,73 @@ pub fn run_study(
         .map(|m| (m.frequency, m.mesh_energy_fraction[0]))
         .collect();
     let f_mesh = pair_of(&base).mesh_frequency();
+    let specs = plan_runs(config);
+    let windows: Vec<(f64, f64)> = Eccentric::BOTH
+        .iter()
+        .map(|&f| family_window(&base, f, config.window))
+        .collect();
+    let results: Vec<RunResult> = specs
+        .par_iter()
+        .map(|spec| {
+            let w = windows[spec.family.index() - 1].0;
+            let r = simulate(config, spec, w);
+            progress();
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    let study = Planned {
+        config,
+        base: &base,
+        derived: &derived,
+        f_mesh,
+        results: &results,
+    };
+    let families = Eccentric::BOTH
+        .iter()
+        .map(|&f| study.family(f, windows[f.index() - 1]))
+        .collect::<Result<Vec<_>, _>>()?;
+    let claims = combine_claims(&families);
+    let backlash = pair_of(&base).mesh.backlash;
+    Ok(StudyResult {
+        case: base.name.clone(),
+        source: config.base.source().to_string(),
+        resolved,
+        near_resonances: near_resonances(&modes, f_mesh, config.resonance_band),
+        modes,
+        derived,
+        window: config.window,
+        tolerances: config.tolerances,
+        resonance_band: config.resonance_band,
+        families,
+        claims,
+        runs: results.len(),
+        backlash,
+        atol: base.simulation.atol,
+        min_contact_margin: results
+            .iter()
+            .map(|r| r.stats.min)
+            .fold(f64::INFINITY, f64::min)
+            - backlash,
+        crossings_total: results.iter().map(|r| r.crossings_total).sum(),
+        compute_seconds: started.elapsed().as_secs_f64(),
+    })
+}
 
-    // Plan: every distinct (family, ρ, β) once.
-    let rho_max = *config.levels.last().unwrap();
+fn check_config(config: &StudyConfig) -> Result<(), StudyError> {
+    if config.levels.first() != Some(&0.0) || config.levels.len() < 2 {
+        return Err(StudyError::Config(
+            "levels must start with 0 and hold at least one ρ > 0".into(),
+        ));
+    }
+    if config.phases_deg.is_empty() {
+        return Err(StudyError::Config("phases_deg is empty".into()));
+    }
+    Ok(())
+}
+
+/// Every distinct run of the study, (family, ρ, β) once each: the levels and fit levels at
+/// β = 0, the phase study at its eccentricity.
+fn plan_runs(config: &StudyConfig) -> Vec<RunSpec> {
     let mut specs: Vec<RunSpec> = Vec::new();
     let mut push = |s: RunSpec| {
         if !specs.contains(&s) {
@@ -835,108 +892,64 @@ pub fn run_study(
             });
         }
     }
-    let windows: Vec<(f64, f64)> = Eccentric::BOTH
-        .iter()
-        .map(|&f| family_window(&base, f, config.window))
-        .collect();
-    let results: Vec<RunResult> = specs
-        .par_iter()
-        .map(|spec| {
-            let w = windows[spec.family.index() - 1].0;
-            let r = simulate(config, spec, w);
-            progress();
-            r
-        })
-        .collect::<Result<_, _>>()?;
-    let find = |family, rho: f64, beta: f64| -> &RunResult {
-        results
-            .iter()
-            .find(|r| {
-                r.spec
-                    == RunSpec {
-                        family,
-                        eccentricity: rho,
-                        phase_deg: beta,
-                    }
-            })
-            .expect("every needed run was planned")
-    };
+    specs
+}
 
-    let tol = config.tolerances;
-    let mut families = Vec::new();
-    for family in Eccentric::BOTH {
-        let (window, revolutions) = windows[family.index() - 1];
-        let f_rot = derived.rotation_frequency[family.index() - 1];
-        let zero = find(family, 0.0, 0.0);
-        let levels: Vec<RunResult> = config
-            .levels
-            .iter()
-            .map(|&r| find(family, r, 0.0).clone())
+/// The study's runs, done, with what judging them needs.
+struct Planned<'a> {
+    config: &'a StudyConfig,
+    base: &'a Case,
+    derived: &'a DerivedQuantities,
+    f_mesh: f64,
+    results: &'a [RunResult],
+}
+
+impl Planned<'_> {
+    fn find(&self, family: Eccentric, rho: f64, beta: f64) -> &RunResult {
+        let spec = RunSpec {
+            family,
+            eccentricity: rho,
+            phase_deg: beta,
+        };
+        (self.results.iter())
+            .find(|r| r.spec == spec)
+            .expect("every needed run was planned")
+    }
+
+    /// One family's figures' data and its three judgements; `window` is its kept window and
+    /// how many revolutions of the eccentric gear it holds.
+    fn family(
+        &self,
+        family: Eccentric,
+        (window, revolutions): (f64, f64),
+    ) -> Result<FamilyResult, StudyError> {
+        let config = self.config;
+        let f_rot = self.derived.rotation_frequency[family.index() - 1];
+        let zero = self.find(family, 0.0, 0.0);
+        let levels: Vec<RunResult> = (config.levels.iter())
+            .map(|&r| self.find(family, r, 0.0).clone())
             .collect();
         let eccentric_parts = levels[1..]
             .iter()
             .map(|r| eccentric_part(r, zero, f_rot))
             .collect::<Result<Vec<_>, _>>()?;
-        let phases: Vec<RunResult> = config
-            .phases_deg
-            .iter()
-            .map(|&b| find(family, config.phase_study_eccentricity, b).clone())
+        let phases: Vec<RunResult> = (config.phases_deg.iter())
+            .map(|&b| {
+                self.find(family, config.phase_study_eccentricity, b)
+                    .clone()
+            })
             .collect();
-        let fit_parts = config
-            .fit_levels
-            .iter()
-            .map(|&r| eccentric_part(find(family, r, 0.0), zero, f_rot))
+        let fit_parts = (config.fit_levels.iter())
+            .map(|&r| eccentric_part(self.find(family, r, 0.0), zero, f_rot))
             .collect::<Result<Vec<_>, _>>()?;
         let fit = fit_scaling(
             &fit_parts.iter().map(|p| p.eccentricity).collect::<Vec<_>>(),
             &fit_parts.iter().map(|p| p.amplitude).collect::<Vec<_>>(),
         );
-        let dt = zero.t.get(1).map_or(1.0, |t1| t1 - zero.t[0]);
-        let spectrum = |r: &RunResult| {
-            amplitude_spectrum(&r.dte, dt, Window::Rectangular).map_err(|source| {
-                StudyError::Analysis {
-                    run: r.spec.label(),
-                    source,
-                }
-            })
-        };
-        let spectra = [spectrum(zero)?, spectrum(levels.last().unwrap())?];
-        let lines = (1..=config.harmonics)
-            .map(|k| {
-                let fk = k as f64 * f_mesh;
-                let at = |f: f64| [line_at(&spectra[0], f), line_at(&spectra[1], f)];
-                HarmonicLine {
-                    k,
-                    frequency: fk,
-                    harmonic: at(fk),
-                    lower_sideband: at(fk - f_rot),
-                    upper_sideband: at(fk + f_rot),
-                }
-            })
-            .collect();
-        let mut ecc_p2p = vec![0.0];
-        ecc_p2p.extend(eccentric_parts.iter().map(|p| p.stats.p2p));
-        let claim1 = judge_claim1(
-            &levels.iter().map(|r| r.stats.p2p).collect::<Vec<_>>(),
-            &ecc_p2p,
-            tol.claim1_change,
-        );
-        let claim2 = judge_claim2(
-            zero.mesh_period_residual_m,
-            zero.stats.p2p,
-            base.simulation.atol,
-            &tol,
-        );
-        let claim3 = judge_claim3(
-            &phases.iter().map(|r| r.stats.max).collect::<Vec<_>>(),
-            &phases.iter().map(|r| r.stats.min).collect::<Vec<_>>(),
-            zero.stats.max,
-            zero.stats.min,
-            tol.claim3_holds,
-            tol.claim3_approx,
-        );
-        let _ = rho_max;
-        families.push(FamilyResult {
+        let spectra = [spectrum_of(zero)?, spectrum_of(levels.last().unwrap())?];
+        let lines = harmonic_lines(&spectra, config.harmonics, self.f_mesh, f_rot);
+        let (claim1, claim2, claim3) = self.judge(zero, &levels, &eccentric_parts, &phases);
+        Ok(FamilyResult {
             family,
             revolutions,
             window,
@@ -951,8 +964,77 @@ pub fn run_study(
             claim1,
             claim2,
             claim3,
-        });
+        })
     }
+
+    /// The family's judgements of the paper's three claims.
+    fn judge(
+        &self,
+        zero: &RunResult,
+        levels: &[RunResult],
+        eccentric_parts: &[EccentricPart],
+        phases: &[RunResult],
+    ) -> (Judgement, Judgement, Judgement) {
+        let tol = self.config.tolerances;
+        let mut ecc_p2p = vec![0.0];
+        ecc_p2p.extend(eccentric_parts.iter().map(|p| p.stats.p2p));
+        let claim1 = judge_claim1(
+            &levels.iter().map(|r| r.stats.p2p).collect::<Vec<_>>(),
+            &ecc_p2p,
+            tol.claim1_change,
+        );
+        let claim2 = judge_claim2(
+            zero.mesh_period_residual_m,
+            zero.stats.p2p,
+            self.base.simulation.atol,
+            &tol,
+        );
+        let claim3 = judge_claim3(
+            &phases.iter().map(|r| r.stats.max).collect::<Vec<_>>(),
+            &phases.iter().map(|r| r.stats.min).collect::<Vec<_>>(),
+            zero.stats.max,
+            zero.stats.min,
+            tol.claim3_holds,
+            tol.claim3_approx,
+        );
+        (claim1, claim2, claim3)
+    }
+}
+
+/// Rectangular-window amplitude spectrum of a run's DTE.
+fn spectrum_of(r: &RunResult) -> Result<Spectrum, StudyError> {
+    let dt = r.t.get(1).map_or(1.0, |t1| t1 - r.t[0]);
+    amplitude_spectrum(&r.dte, dt, Window::Rectangular).map_err(|source| StudyError::Analysis {
+        run: r.spec.label(),
+        source,
+    })
+}
+
+/// The mesh harmonics k·f_m (k = 1 … `harmonics`) and their sidebands k·f_m ± f_rot in the
+/// spectra of the ρ = 0 and the largest-ρ run.
+fn harmonic_lines(
+    spectra: &[Spectrum; 2],
+    harmonics: usize,
+    f_mesh: f64,
+    f_rot: f64,
+) -> Vec<HarmonicLine> {
+    (1..=harmonics)
+        .map(|k| {
+            let fk = k as f64 * f_mesh;
+            let at = |f: f64| [line_at(&spectra[0], f), line_at(&spectra[1], f)];
+            HarmonicLine {
+                k,
+                frequency: fk,
+                harmonic: at(fk),
+                lower_sideband: at(fk - f_rot),
+                upper_sideband: at(fk + f_rot),
+            }
+        })
+        .collect()
+}
+
+/// The study's verdict on each claim: the worse of the two families', with both reasons.
+fn combine_claims(families: &[FamilyResult]) -> [Judgement; 3] {
     let combine = |pick: fn(&FamilyResult) -> &Judgement| -> Judgement {
         let (a, b) = (pick(&families[0]), pick(&families[1]));
         let worst = if a.verdict.worst(b.verdict) == b.verdict && b.verdict != a.verdict {
@@ -972,35 +1054,11 @@ pub fn run_study(
             ),
         }
     };
-    let claims = [
+    [
         combine(|f| &f.claim1),
         combine(|f| &f.claim2),
         combine(|f| &f.claim3),
-    ];
-    let backlash = pair_of(&base).mesh.backlash;
-    Ok(StudyResult {
-        case: base.name.clone(),
-        source: config.base.source().to_string(),
-        resolved,
-        near_resonances: near_resonances(&modes, f_mesh, config.resonance_band),
-        modes,
-        derived,
-        window: config.window,
-        tolerances: tol,
-        resonance_band: config.resonance_band,
-        families,
-        claims,
-        runs: results.len(),
-        backlash,
-        atol: base.simulation.atol,
-        min_contact_margin: results
-            .iter()
-            .map(|r| r.stats.min)
-            .fold(f64::INFINITY, f64::min)
-            - backlash,
-        crossings_total: results.iter().map(|r| r.crossings_total).sum(),
-        compute_seconds: started.elapsed().as_secs_f64(),
-    })
+    ]
 }
 
 #[cfg(test)]
