@@ -11,9 +11,13 @@
 //! * [`poincare`] — period of a once-per-forcing-period Poincaré sequence (1T, 2T, …, aperiodic, or undetermined when the sequence is too short), judged against a noise floor plus a relative part;
 //! * [`regime`] — no-impact / single-sided / double-sided impact regime of the backlash contact;
 //! * [`order_map`] — short-time spectra of a run whose speed changes, against shaft speed;
+//! * [`indicators`] — condition indicators for gear monitoring: time-synchronous average,
+//!   regular / difference / residual signals, RMS, kurtosis, crest factor, FM0, FM4, NA4 and
+//!   the envelope spectrum;
 //! * [`dynamic_factor`] — peak mesh force over the static mesh force.
 
 pub mod campbell;
+pub mod indicators;
 pub mod modes;
 pub mod order_map;
 pub mod poincare;
