@@ -38,6 +38,7 @@ __all__ = [
     "modes",
     "stiffness",
     "paper",
+    "condition_indicators",
 ]
 
 PathOrText = Union[str, "os.PathLike[str]"]
@@ -339,3 +340,44 @@ def paper(out: Optional[PathOrText] = None, case: Optional[Union[Case, PathOrTex
     """
     base = None if case is None else _as_case(case)
     return json.loads(_geardyn.paper(None if out is None else os.fspath(out), base))
+
+
+def condition_indicators(
+    signal,
+    sample_rate: float,
+    shaft_speed: float,
+    teeth: int,
+    band,
+    sidebands: int = 1,
+) -> dict:
+    """Gear condition indicators of one vibration record (condition monitoring, PHM).
+
+    Parameters
+    ----------
+    signal : array-like of float
+        The record (e.g. ``result["mesh_force"]`` or an acceleration), sampled at ``sample_rate``.
+    sample_rate : float
+        Samples per second [Hz].
+    shaft_speed : float
+        Speed of the monitored shaft [rev/s]; the time-synchronous average (TSA) is taken over
+        the whole revolutions the record holds.
+    teeth : int
+        Teeth of the gear on that shaft (the mesh order).
+    band : (float, float)
+        Envelope demodulation band [Hz].
+    sidebands : int
+        Sidebands per side of each mesh harmonic removed for the difference signal.
+
+    Returns
+    -------
+    dict
+        ``rms``, ``kurtosis`` (3 for Gaussian noise), ``crest_factor``, ``fm0`` (TSA
+        peak-to-peak over the mesh-harmonic amplitudes), ``fm4`` (kurtosis of the difference
+        signal), ``na4`` (kurtosis of the residual signal), ``shaft_order_envelope`` (the
+        envelope spectrum's line at the shaft frequency), ``revolutions``, ``tsa_points``.
+        Definitions and references: docs/model.md, "Condition indicators".
+    """
+    x = [float(v) for v in np.asarray(signal, dtype=float).ravel()]
+    return json.loads(
+        _geardyn.condition_indicators(x, sample_rate, shaft_speed, teeth, tuple(band), sidebands)
+    )

@@ -222,3 +222,29 @@ pub fn paper(
     })
     .map_err(SimulationError::new_err)
 }
+
+/// The condition indicators of one record (`geardyn_core::analysis::indicators`) as JSON.
+#[pyfunction]
+#[pyo3(signature = (signal, sample_rate, shaft_speed, teeth, band, sidebands = 1))]
+pub fn condition_indicators(
+    py: Python<'_>,
+    signal: Vec<f64>,
+    sample_rate: f64,
+    shaft_speed: f64,
+    teeth: usize,
+    band: (f64, f64),
+    sidebands: usize,
+) -> PyResult<String> {
+    use geardyn_core::analysis::indicators::{ConditionIndicators, IndicatorSetup};
+    let setup = IndicatorSetup {
+        sample_rate,
+        shaft_speed,
+        teeth,
+        sidebands,
+        band,
+    };
+    let ci = py
+        .detach(|| ConditionIndicators::compute(&signal, &setup))
+        .map_err(case_err)?;
+    serde_json::to_string(&ci).map_err(case_err)
+}

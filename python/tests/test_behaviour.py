@@ -160,3 +160,25 @@ def test_ctrl_c_stops_a_sweep_within_a_fraction_of_a_second(paper_toml):
     assert "finished" not in out
     assert p.returncode != 0
     assert stopped < 0.5, stopped
+
+
+def test_condition_indicators_of_known_signals():
+    fs, shaft, z = 20_000.0, 50.0, 23
+    t = np.arange(int(fs * 1.0)) / fs  # 50 revolutions
+    sine = 2.0 * np.sin(2 * np.pi * shaft * t)
+    ci = geardyn.condition_indicators(sine, fs, shaft, z, band=(500.0, 5000.0))
+    assert ci["rms"] == pytest.approx(2.0 / np.sqrt(2), rel=1e-9)
+    assert ci["kurtosis"] == pytest.approx(1.5, rel=1e-6)
+    assert ci["crest_factor"] == pytest.approx(np.sqrt(2), rel=1e-3)
+    assert ci["revolutions"] in (49, 50)  # whole revolutions the interpolation can use
+    # Mesh harmonics with a little noise, and the same with one pulse per revolution (a local
+    # tooth fault): FM4, the kurtosis of the difference signal, goes from ≈ 3 to ≫ 3.
+    rng = np.random.default_rng(7)
+    healthy = sum(np.sin(2 * np.pi * k * z * shaft * t) / k for k in (1, 2, 3))
+    healthy = healthy + 1e-3 * rng.standard_normal(t.size)
+    faulty = healthy + 0.5 * (np.mod(t * shaft, 1.0) < 2e-3)
+    fm4 = [geardyn.condition_indicators(x, fs, shaft, z, band=(500.0, 5000.0))["fm4"]
+           for x in (healthy, faulty)]
+    assert 2.5 < fm4[0] < 3.5 and fm4[1] > 10, fm4
+    with pytest.raises(geardyn.CaseError, match="band"):
+        geardyn.condition_indicators(sine, fs, shaft, z, band=(500.0, 2 * fs))
