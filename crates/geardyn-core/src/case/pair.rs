@@ -149,6 +149,33 @@ fn bearing(r: &mut Resolver<'_>, who: &str, k: f64, c: f64) -> Result<Bearing, C
     })
 }
 
+/// `section.key` [m] (default 0), which must stay below the gear's base radius.
+fn below_base_radius(
+    r: &mut Resolver<'_>,
+    section: &str,
+    key: &str,
+    what: &str,
+    base_radius: f64,
+) -> Result<f64, CaseError> {
+    let value = r.real_def(section, key)?;
+    if value < base_radius {
+        return Ok(value);
+    }
+    let of = match section {
+        "pinion" | "gear" => format!("the {section}"),
+        _ => section.to_string(),
+    };
+    Err(not_allowed(
+        section,
+        key,
+        r.shown(section, key, value),
+        format!(
+            "{what} [m] must satisfy 0 ≤ value < {} m, the base radius m·z/2·cos α of {of}",
+            sig(base_radius)
+        ),
+    ))
+}
+
 /// A gear body (`[pinion]`, `[gear]`, `[gears.NAME]`), given its tooth count, module and base
 /// radius: mass, inertia (default ½·m·r² on the pitch radius), eccentricity below the base
 /// radius, and its phase.
@@ -162,35 +189,15 @@ pub(super) fn body(
     let mass = r.real_req(section, "mass")?;
     let pitch = 0.5 * module * teeth as f64;
     let inertia = r.real_or(section, "inertia", 0.5 * mass * pitch * pitch)?;
-    let eccentricity = r.real_def(section, "eccentricity")?;
-    if eccentricity >= base_radius {
-        let of = match section {
-            "pinion" | "gear" => format!("the {section}"),
-            _ => section.to_string(),
-        };
-        return Err(not_allowed(
-            section,
-            "eccentricity",
-            r.shown(section, "eccentricity", eccentricity),
-            format!(
-                "the mass eccentricity ρ [m] must satisfy 0 ≤ value < {} m, the base radius m·z/2·cos α of {of}",
-                sig(base_radius)
-            ),
-        ));
-    }
+    let eccentricity = below_base_radius(
+        r,
+        section,
+        "eccentricity",
+        "the mass eccentricity ρ",
+        base_radius,
+    )?;
     let phase_deg = r.real_def(section, "eccentricity_phase_deg")?;
-    let runout = r.real_def(section, "runout")?;
-    if runout >= base_radius {
-        return Err(not_allowed(
-            section,
-            "runout",
-            r.shown(section, "runout", runout),
-            format!(
-                "the runout e [m] must satisfy 0 ≤ value < {} m, the base radius",
-                sig(base_radius)
-            ),
-        ));
-    }
+    let runout = below_base_radius(r, section, "runout", "the runout e", base_radius)?;
     let runout_phase_deg = r.real_def(section, "runout_phase_deg")?;
     Ok(GearBody {
         teeth,
