@@ -132,3 +132,19 @@ def test_paper_study_equals_the_cli_study(cli, tmp_path):
         text = claim["verdict"].replace("_", " ")  # serialised snake_case
         assert text in ("holds", "holds approximately", "does not hold")
         assert text in report
+
+
+def test_runout_case_has_te_equal_to_the_cli(cli, paper_toml, tmp_path):
+    sets = {"pinion.runout": 2e-5, "simulation.duration": 0.02}
+    args = ["run", paper_toml, "--out", tmp_path, "--format", "npy", "-q"]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={v}"]
+    cli(*args)
+    names = (tmp_path / "timeseries.columns.txt").read_text().split()
+    table = np.load(tmp_path / "timeseries.npy")
+    r = geardyn.run(paper_toml, **sets)
+    assert r.columns == names and names[names.index("dte_rate") + 1] == "te"
+    for j, name in enumerate(names):
+        assert np.array_equal(bits(r[name]), bits(table[:, j])), name
+    # The encoder TE swings with the runout (±20 µm); the elastic DTE barely sees it.
+    assert np.ptp(r["te"]) > 2 * 2e-5 * 0.9
