@@ -7,7 +7,9 @@ use crate::convert::csv_columns;
 use crate::run::period_test;
 use crate::SimulationError;
 use geardyn_core::case::CaseFile;
-use geardyn_core::sweep::{run as run_sweep, Axis, Direction, RunOptions, SweepSpec};
+use geardyn_core::sweep::{
+    is_integer_key, is_numeric_key, run as run_sweep, Axis, Direction, RunOptions, SweepSpec,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -40,24 +42,15 @@ fn axis(
     let (Some(&first), Some(&last)) = (values.first(), values.last()) else {
         return Err(case_err(format!("{arg}: at least one value is needed")));
     };
-    if file.get_f64(key).is_none() {
-        let mut probe = file.clone();
-        probe
-            .set_value(key, toml::Value::Float(first))
-            .map_err(case_err)?;
-        if probe.get_f64(key).is_none() {
-            return Err(case_err(format!(
-                "{key}: is not a numeric key of this case"
-            )));
-        }
+    if !is_numeric_key(file, key).map_err(case_err)? {
+        return Err(case_err(format!(
+            "{key}: is not a numeric key of this case"
+        )));
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(case_err(format!("{arg}: {v} is not a finite number")));
     }
-    let integer = key
-        .split_once('.')
-        .and_then(|(s, n)| resolved.get(s)?.get(n))
-        .is_some_and(toml::Value::is_integer);
+    let integer = is_integer_key(resolved, key);
     if let Some(v) = values.iter().find(|v| integer && v.fract() != 0.0) {
         return Err(case_err(format!(
             "{key}: is an integer key, but {arg} has the value {v}, which is not a whole number"

@@ -114,15 +114,8 @@ fn axis(
     steps: usize,
     log: bool,
 ) -> Result<Axis, CliError> {
-    if file.get_f64(key).is_none() {
-        // Distinguish an unknown key (the case error names the allowed ones) from a non-numeric
-        // one; a key that is derived here (a diameter-defined shaft's stiffness) is numeric once
-        // set.
-        let mut probe = file.clone();
-        probe.set_value(key, toml::Value::Float(from))?;
-        if probe.get_f64(key).is_none() {
-            return Err(flag(name, key, "is not a numeric key of this case"));
-        }
+    if !sweep::is_numeric_key(file, key)? {
+        return Err(flag(name, key, "is not a numeric key of this case"));
     }
     if !(from.is_finite() && to.is_finite()) {
         return Err(flag(
@@ -164,23 +157,16 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
     Ok((i, n))
 }
 
-/// Whether `key` holds an integer in the resolved case (tooth counts, sample counts, …).
-fn is_integer_key(resolved: &toml::Table, key: &str) -> bool {
-    key.split_once('.')
-        .and_then(|(section, name)| resolved.get(section)?.get(name))
-        .is_some_and(toml::Value::is_integer)
-}
-
 /// An integer key takes whole grid values only: checked before anything runs.
 fn check_integer_grid(
     resolved: &toml::Table,
     flag_name: &'static str,
     axis: &Axis,
 ) -> Result<(), CliError> {
-    if !is_integer_key(resolved, &axis.key) {
+    if !sweep::is_integer_key(resolved, &axis.key) {
         return Ok(());
     }
-    let Some(v) = axis.values().into_iter().find(|v| v.fract() != 0.0) else {
+    let Some(v) = axis.fractional_value() else {
         return Ok(());
     };
     let span = axis.to - axis.from;

@@ -122,6 +122,33 @@ impl Axis {
     }
 }
 
+/// Whether `key` is a numeric key of `file`: set to a number in it, or taking one when set (a
+/// key the case derives, such as a diameter-defined shaft's stiffness, is numeric once set). An
+/// unknown key is the case's error, which names the allowed ones.
+pub fn is_numeric_key(file: &CaseFile, key: &str) -> Result<bool, CaseError> {
+    if file.get_f64(key).is_some() {
+        return Ok(true);
+    }
+    let mut probe = file.clone();
+    probe.set_value(key, toml::Value::Float(1.0))?;
+    Ok(probe.get_f64(key).is_some())
+}
+
+/// Whether `key` holds an integer in the resolved case (tooth counts, sample counts, …): a
+/// sweep over it takes whole values only.
+pub fn is_integer_key(resolved: &toml::Table, key: &str) -> bool {
+    key.split_once('.')
+        .and_then(|(section, name)| resolved.get(section)?.get(name))
+        .is_some_and(toml::Value::is_integer)
+}
+
+impl Axis {
+    /// The first value that is not a whole number, if any.
+    pub fn fractional_value(&self) -> Option<f64> {
+        self.values().into_iter().find(|v| v.fract() != 0.0)
+    }
+}
+
 /// How the points of a sweep are started.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
