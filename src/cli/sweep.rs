@@ -191,63 +191,8 @@ fn check_integer_grid(
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let file = args.case.case_file()?;
-    let (_, resolved) = file.resolve_both()?;
-    let a1 = axis(
-        &file,
-        "--param",
-        &args.param,
-        args.from,
-        args.to,
-        args.steps,
-        args.log,
-    )?;
-    let a2 = match &args.param2 {
-        Some(k) => Some(axis(
-            &file,
-            "--param2",
-            k,
-            args.from2.unwrap_or(f64::NAN),
-            args.to2.unwrap_or(f64::NAN),
-            args.steps2.unwrap_or(0),
-            args.log2,
-        )?),
-        None => None,
-    };
-    check_integer_grid(&resolved, "--param", &a1)?;
-    if let Some(a2) = &a2 {
-        check_integer_grid(&resolved, "--param2", a2)?;
-    }
-    let directions = match args.direction {
-        DirectionArg::Independent => vec![Direction::Independent],
-        DirectionArg::Up => vec![Direction::Up],
-        DirectionArg::Down => vec![Direction::Down],
-        DirectionArg::Both => vec![Direction::Up, Direction::Down],
-    };
-    if !(args.period_tol.is_finite() && args.period_tol >= 0.0) {
-        return Err(flag("--period-tol", args.period_tol, "a finite number ≥ 0"));
-    }
-    if args.max_period == Some(0) {
-        return Err(flag("--max-period", 0, "at least 1"));
-    }
-    if args.mesh_periods == Some(0) {
-        return Err(flag("--mesh-periods", 0, "at least 1 mesh period"));
-    }
-    if args.threads == Some(0) {
-        return Err(flag("--threads", 0, "at least 1"));
-    }
+    let spec = spec_of(args, &file)?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let spec = SweepSpec {
-        axis: a1,
-        axis2: a2,
-        directions,
-        mesh_periods: args.mesh_periods,
-        transient_periods: args.transient_periods,
-        period_test: PeriodTest {
-            section: args.section,
-            max_period: args.max_period,
-            rel_tol: args.period_tol,
-        },
-    };
     // Every corner of the grid must resolve before anything runs.
     for p in spec.points().iter().filter(|p| {
         let v = spec.axis.values();
@@ -256,22 +201,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         spec.simulation(&file, p)?;
     }
     let out = prepare_out(&args.out, "sweep")?;
-
-    let total = spec
-        .tasks()
-        .iter()
-        .filter(|t| shard.is_none_or(|(i, n)| t.number % n == i))
-        .map(|t| t.points.len())
-        .sum::<usize>();
-    let bar = if quiet() {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(total as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} points, {per_sec}, {eta} left {msg}")
-            .expect("template is valid"),
-    );
+    let bar = progress_bar(&spec, shard);
     let started = Instant::now();
     let outcome = sweep::run(
         &spec,
@@ -312,4 +242,90 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// The sweep the flags describe, every flag checked against the case.
+fn spec_of(args: &Args, file: &crate::case::CaseFile) -> Result<SweepSpec, CliError> {
+    let (_, resolved) = file.resolve_both()?;
+    let a1 = axis(
+        file,
+        "--param",
+        &args.param,
+        args.from,
+        args.to,
+        args.steps,
+        args.log,
+    )?;
+    let a2 = match &args.param2 {
+        Some(k) => Some(axis(
+            file,
+            "--param2",
+            k,
+            args.from2.unwrap_or(f64::NAN),
+            args.to2.unwrap_or(f64::NAN),
+            args.steps2.unwrap_or(0),
+            args.log2,
+        )?),
+        None => None,
+    };
+    check_integer_grid(&resolved, "--param", &a1)?;
+    if let Some(a2) = &a2 {
+        check_integer_grid(&resolved, "--param2", a2)?;
+    }
+    check_numbers(args)?;
+    let directions = match args.direction {
+        DirectionArg::Independent => vec![Direction::Independent],
+        DirectionArg::Up => vec![Direction::Up],
+        DirectionArg::Down => vec![Direction::Down],
+        DirectionArg::Both => vec![Direction::Up, Direction::Down],
+    };
+    Ok(SweepSpec {
+        axis: a1,
+        axis2: a2,
+        directions,
+        mesh_periods: args.mesh_periods,
+        transient_periods: args.transient_periods,
+        period_test: PeriodTest {
+            section: args.section,
+            max_period: args.max_period,
+            rel_tol: args.period_tol,
+        },
+    })
+}
+
+/// The numeric flags other than the grid's.
+fn check_numbers(args: &Args) -> Result<(), CliError> {
+    if !(args.period_tol.is_finite() && args.period_tol >= 0.0) {
+        return Err(flag("--period-tol", args.period_tol, "a finite number ≥ 0"));
+    }
+    if args.max_period == Some(0) {
+        return Err(flag("--max-period", 0, "at least 1"));
+    }
+    if args.mesh_periods == Some(0) {
+        return Err(flag("--mesh-periods", 0, "at least 1 mesh period"));
+    }
+    if args.threads == Some(0) {
+        return Err(flag("--threads", 0, "at least 1"));
+    }
+    Ok(())
+}
+
+/// A progress bar over the points this run computes (hidden with `--quiet`).
+fn progress_bar(spec: &SweepSpec, shard: Option<(usize, usize)>) -> ProgressBar {
+    let total = spec
+        .tasks()
+        .iter()
+        .filter(|t| shard.is_none_or(|(i, n)| t.number % n == i))
+        .map(|t| t.points.len())
+        .sum::<usize>();
+    let bar = if quiet() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} points, {per_sec}, {eta} left {msg}")
+            .expect("template is valid"),
+    );
+    bar
 }
