@@ -70,7 +70,7 @@ fn simulate(
 ) -> Result<Recorded, String> {
     let case = resolved.case;
     let sim = case.simulation().map_err(|e| e.to_string())?;
-    let columns = Columns::of(case.format, &sim.assembly);
+    let columns = Columns::with(case.format, &sim.assembly, case.simulation.accelerations);
     let mut rec = Recorder::with_capacity(sim.grid(0.0).count);
     let started = Instant::now();
     let end = sim.run(&mut rec).map_err(|e| e.to_string())?;

@@ -266,7 +266,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (file, case, resolved) = args.case.resolve()?;
     check_flags(args)?;
     let sim = case.simulation()?;
-    let columns = Columns::of(case.format, &sim.assembly);
+    let columns = Columns::with(case.format, &sim.assembly, case.simulation.accelerations);
     check_output_size(&case, columns.0.len(), args.format, args.force)?;
     let out = prepare_out(&args.out, "run")?;
     let test = PeriodTest {

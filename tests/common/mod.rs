@@ -61,6 +61,7 @@ pub fn paper_settings() -> SimulationSettings {
         atol: 1e-12,
         method: Method::Dopri5,
         max_steps: 50_000_000,
+        accelerations: false,
     }
 }
 

@@ -585,6 +585,7 @@ pub(super) fn settings(
         },
     };
     let max_steps = r.integer_def(s, "max_steps")? as u64;
+    let accelerations = r.boolean(s, "accelerations")?;
     Ok(SimulationSettings {
         transient,
         duration,
@@ -594,5 +595,6 @@ pub(super) fn settings(
         atol,
         method,
         max_steps,
+        accelerations,
     })
 }

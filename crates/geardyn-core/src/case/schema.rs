@@ -856,6 +856,14 @@ pub const KEYS: &[KeyDef] = &[
     )
     .at("simulation"),
     key(
+        "accelerations",
+        "-",
+        Kind::Bool,
+        Default::Bool(false),
+        "whether the time series also holds every gear centre's acceleration ax, ay [m/s²] [-]",
+    )
+    .at("simulation"),
+    key(
         "grid_mesh",
         "-",
         Kind::Reference("mesh"),

@@ -499,6 +499,28 @@ impl Assembly {
         angle * m.cycles_per_radian + m.phase_offset
     }
 
+    /// The accelerations of every coordinate at `(t, y)` [m/s², rad/s²], in the contact modes
+    /// the state is in: ẍ, ÿ of a gear centre; for an angle, the acceleration of its deviation
+    /// from the nominal rotation. One evaluation of the right-hand side.
+    pub fn accelerations(&self, t: f64, y: &[f64]) -> Vec<f64> {
+        let mut state = [0.0; MAX_STATES];
+        state[..self.n_states].copy_from_slice(&y[..self.n_states]);
+        let mut dy = [0.0; MAX_STATES];
+        self.derivatives_into::<MAX_STATES>(t, &state, &self.modes_at(t, y), &mut dy);
+        dy[self.n_dof..2 * self.n_dof].to_vec()
+    }
+
+    /// Acceleration (ẍ, ÿ) of the centre of gear body `i` [m/s²]; zero without bearings.
+    pub fn centre_acceleration(&self, i: usize, t: f64, y: &[f64]) -> (f64, f64) {
+        match self.bodies[i].lateral {
+            Some(l) => {
+                let a = self.accelerations(t, y);
+                (a[l.x], a[l.y])
+            }
+            None => (0.0, 0.0),
+        }
+    }
+
     /// Whether any gear of a mesh has runout (the time series then has `te` columns).
     pub fn has_runout(&self) -> bool {
         self.meshes.iter().any(|m| m.runout.is_some())

@@ -150,4 +150,6 @@ pub struct SimulationSettings {
     pub method: Method,
     /// Upper bound on the number of integrator steps before the run is abandoned.
     pub max_steps: u64,
+    /// Write every gear centre's acceleration (`ax`, `ay` columns) into the time series.
+    pub accelerations: bool,
 }

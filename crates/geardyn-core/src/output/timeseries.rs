@@ -53,6 +53,10 @@ pub enum Quantity {
     BearingX(usize),
     /// Bearing force along y of body `i` [N].
     BearingY(usize),
+    /// Acceleration of the centre of body `i` along x [m/s²] (`simulation.accelerations`).
+    AccelX(usize),
+    /// Acceleration of the centre of body `i` along y [m/s²].
+    AccelY(usize),
     /// Total speed of body `i` [rad/s].
     Speed(usize),
     /// Torque of motor `k` [N·m].
@@ -88,6 +92,35 @@ impl Columns {
     /// [`Columns::drivetrain`], with the transmission error `te` (`te.<mesh>`) after each
     /// mesh's DTE rate when a gear has runout.
     pub fn of(format: crate::case::CaseFormat, a: &Assembly) -> Columns {
+        Self::with(format, a, false)
+    }
+
+    /// [`Columns::of`], and with `accelerations` the acceleration of every gear centre on
+    /// bearings at the end: `ax1, ay1, ax2, ay2` (pair format), `ax.<gear>, ay.<gear>`.
+    pub fn with(format: crate::case::CaseFormat, a: &Assembly, accelerations: bool) -> Columns {
+        let mut c = Self::without_accelerations(format, a);
+        if accelerations {
+            for (i, body) in a.drivetrain.bodies().enumerate() {
+                if a.body_coordinates(i).1.is_none() {
+                    continue;
+                }
+                let (x, y) = match format {
+                    crate::case::CaseFormat::Pair => {
+                        (format!("ax{}", i + 1), format!("ay{}", i + 1))
+                    }
+                    crate::case::CaseFormat::Drivetrain => {
+                        let label = a.drivetrain.body_label(body);
+                        (format!("ax.{label}"), format!("ay.{label}"))
+                    }
+                };
+                c.push(x, Quantity::AccelX(i));
+                c.push(y, Quantity::AccelY(i));
+            }
+        }
+        c
+    }
+
+    fn without_accelerations(format: crate::case::CaseFormat, a: &Assembly) -> Columns {
         let mut c = match format {
             crate::case::CaseFormat::Pair => Columns::pair(),
             crate::case::CaseFormat::Drivetrain => Columns::drivetrain(a),
@@ -191,6 +224,8 @@ pub fn value(a: &Assembly, s: &SampleRef<'_>, q: Quantity) -> f64 {
         Quantity::Contact(k) => s.meshes[k].contact.code() as f64,
         Quantity::BearingX(i) => a.bearing_force(i, s.state).0,
         Quantity::BearingY(i) => a.bearing_force(i, s.state).1,
+        Quantity::AccelX(i) => a.centre_acceleration(i, s.t, s.state).0,
+        Quantity::AccelY(i) => a.centre_acceleration(i, s.t, s.state).1,
         Quantity::Speed(i) => a.body_speed(i, s.t, s.state),
         Quantity::MotorTorque(k) => a.motor_torque(k, s.t, s.state, s.meshes),
         Quantity::LoadTorque(k) => a.load_torque(k, s.t, s.state),
