@@ -372,6 +372,8 @@ pub struct EnergyModel {
     /// Hertzian contact stiffness k_h [N/m] (independent of the contact position).
     pub hertz: f64,
     pub(crate) gl: GaussLegendre,
+    /// The healthy fillet nodes of the pinion and gear teeth ([`ToothGeometry::fillet_nodes`]).
+    pub(crate) fillets: [FilletNodes; 2],
 }
 
 /// Solves inv φ = target for φ ∈ (0, π/2) by Newton's method (d inv/dφ = tan² φ).
@@ -551,18 +553,21 @@ impl ToothGeometry {
     /// action is tangent to the base circle), θ_f = X_f/r the half angle of the tooth at the root
     /// circle, where the two fillets touch it, and S_f = 2r_f·sin θ_f its chord. (Some authors take u_f to the height of the
     /// load point instead; the two differ by h_c·tan α1.)
+    #[cfg(test)] // (the engine uses the form with its fillet nodes built once)
     pub(crate) fn stiffness_at(&self, roll: f64, gl: &GaussLegendre) -> ToothStiffness {
-        self.stiffness_with(roll, gl, |h, _| h)
+        self.stiffness_with(roll, gl, |h, _| h, &self.fillet_nodes(gl, |h, _| h))
     }
 
     /// [`Self::stiffness_at`] with every cantilever section's half-thickness h replaced by
     /// `section(h, unit)` (h in units of `unit` [m]: r_b on the involute, 1 m on the fillet):
-    /// a local fault's reduced section ([`super::fault`]). The fillet foundation is unchanged.
+    /// a local fault's reduced section ([`super::fault`]), `fillet` the fillet's nodes of the
+    /// same section law ([`Self::fillet_nodes`]). The fillet foundation is unchanged.
     pub(crate) fn stiffness_with(
         &self,
         roll: f64,
         gl: &GaussLegendre,
         section: impl Fn(f64, f64) -> f64 + Copy,
+        fillet: &FilletNodes,
     ) -> ToothStiffness {
         let (rb, a2) = (self.base_radius, self.base_half_angle);
         let (e, l, nu) = (self.youngs_modulus, self.face_width, self.poissons_ratio);
@@ -571,15 +576,14 @@ impl ToothGeometry {
         let a0 = self.involute_start_parameter();
         // Two integrals over the involute part: the bending one and the common factor of the
         // shear and axial ones.
-        let int_b = gl.integrate(-a1, a0, 4, |a| {
+        let [int_b, int_sa] = gl.integrate2(-a1, a0, 4, |a| {
             let (sa, ca) = a.sin_cos();
             let h = section(sa + (a2 - a) * ca, rb);
             let mom = 1.0 + c1 * ((a2 - a) * sa - ca);
-            3.0 * mom * mom * (a2 - a) * ca / (2.0 * h * h * h)
-        });
-        let int_sa = gl.integrate(-a1, a0, 4, |a| {
-            let (sa, ca) = a.sin_cos();
-            (a2 - a) * ca / section(sa + (a2 - a) * ca, rb)
+            [
+                3.0 * mom * mom * (a2 - a) * ca / (2.0 * h * h * h),
+                (a2 - a) * ca / h,
+            ]
         });
         let mut inv_b = int_b / (e * l);
         let mut inv_s = SHEAR_FACTOR * (1.0 + nu) * c1 * c1 * int_sa / (e * l);
@@ -588,7 +592,7 @@ impl ToothGeometry {
         let rf = self.root_radius;
         let yc = rb * (c1 + (a1 + a2) * s1);
         let hc = rb * ((a1 + a2) * c1 - s1);
-        let (fb, fs) = self.fillet_integrals(yc - hc * s1 / c1, gl, section);
+        let (fb, fs) = fillet.integrals(yc - hc * s1 / c1);
         inv_b += 3.0 * c1 * c1 * fb / (2.0 * e * l);
         inv_s += SHEAR_FACTOR * (1.0 + nu) * c1 * c1 * fs / (e * l);
         inv_a += s1 * s1 * fs / (2.0 * e * l);
@@ -613,26 +617,58 @@ impl ToothGeometry {
 }
 
 impl ToothGeometry {
-    /// The fillet's ∫ (y_0 − y)²/h³ dy and ∫ dy/h from the root circle (γ = π/2) to the form
-    /// point (γ_F): M/F = cos α1·(y_0 − y) with y_0 = y_c − h_c·tan α1, where the load's line of
-    /// action crosses the centre line.
-    fn fillet_integrals(
+    /// The fillet's quadrature nodes from the root circle (γ = π/2) to the form point (γ_F),
+    /// with the cantilever half-thickness h of each replaced by `section(h, 1 m)`: what the
+    /// fillet integrals need that does not depend on the load point, built once per tooth and
+    /// section law instead of once per contact position (two `sin_cos` per node).
+    pub(crate) fn fillet_nodes(
         &self,
-        y0: f64,
         gl: &GaussLegendre,
-        section: impl Fn(f64, f64) -> f64 + Copy,
-    ) -> (f64, f64) {
+        section: impl Fn(f64, f64) -> f64,
+    ) -> FilletNodes {
         let p = &self.profile;
-        let (a, b) = (p.junction, std::f64::consts::FRAC_PI_2);
-        let bend = gl.integrate(a, b, 8, |g| {
+        let nodes = gl.points(p.junction, std::f64::consts::FRAC_PI_2, 8);
+        let nodes = nodes.map(|(g, weight)| {
             let ([h, y], [_, dy]) = p.fillet(g);
             let h = section(h, 1.0);
-            -(y0 - y).powi(2) / h.powi(3) * dy
+            FilletNode {
+                weight,
+                y,
+                dy,
+                h,
+                h3: h.powi(3),
+            }
         });
-        let shear = gl.integrate(a, b, 8, |g| {
-            let ([h, _], [_, dy]) = p.fillet(g);
-            -dy / section(h, 1.0)
-        });
+        FilletNodes(nodes.collect())
+    }
+}
+
+/// One quadrature node of the fillet: its weight factor, height y and dy/dγ [m], and the
+/// section's half-thickness h and h³ there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FilletNode {
+    weight: f64,
+    y: f64,
+    dy: f64,
+    h: f64,
+    h3: f64,
+}
+
+/// The fillet's nodes of one tooth and section law ([`ToothGeometry::fillet_nodes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FilletNodes(Vec<FilletNode>);
+
+impl FilletNodes {
+    /// The fillet's ∫ (y_0 − y)²/h³ dy and ∫ dy/h from the root circle (γ = π/2) to the form
+    /// point (γ_F): M/F = cos α1·(y_0 − y) with y_0 = y_c − h_c·tan α1, where the load's line of
+    /// action crosses the centre line. (The Gauss–Legendre sums of
+    /// [`GaussLegendre::integrate`] over 8 panels, term by term.)
+    fn integrals(&self, y0: f64) -> (f64, f64) {
+        let (mut bend, mut shear) = (0.0, 0.0);
+        for n in &self.0 {
+            bend += n.weight * (-(y0 - n.y).powi(2) / n.h3 * n.dy);
+            shear += n.weight * (-n.dy / n.h);
+        }
         (bend, shear)
     }
 }
@@ -729,6 +765,8 @@ impl EnergyModel {
         let compliance = |b: &GearBlank| (1.0 - b.poissons_ratio.powi(2)) / b.youngs_modulus;
         let hertz = std::f64::consts::PI * l
             / (2.0 * (compliance(&input.pinion) + compliance(&input.gear)));
+        let gl = GaussLegendre::new(16);
+        let fillets = [&pinion, &gear].map(|t| t.fillet_nodes(&gl, |h, _| h));
         Ok(Self {
             input,
             pinion,
@@ -744,8 +782,16 @@ impl EnergyModel {
                 tip_contact_ratio: (tip_end - tip_start) / base_pitch,
             },
             hertz,
-            gl: GaussLegendre::new(16),
+            gl,
+            fillets,
         })
+    }
+
+    /// Stiffness of a healthy tooth of gear `g` (0: pinion) loaded at roll angle `roll`
+    /// ([`ToothGeometry::stiffness_at`], with its fillet nodes built once).
+    pub(crate) fn tooth_at(&self, g: usize, roll: f64) -> ToothStiffness {
+        let t = [&self.pinion, &self.gear][g];
+        t.stiffness_with(roll, &self.gl, |h, _| h, &self.fillets[g])
     }
 
     /// Stiffness of one tooth pair whose contact point is `s` [m] along the path of contact from
@@ -753,10 +799,8 @@ impl EnergyModel {
     pub fn pair_at(&self, s: f64) -> PairStiffness {
         let l1 = self.mesh.start_of_contact + s;
         let l2 = self.mesh.line_of_action - l1;
-        let p = self
-            .pinion
-            .stiffness_at(l1 / self.pinion.base_radius, &self.gl);
-        let g = self.gear.stiffness_at(l2 / self.gear.base_radius, &self.gl);
+        let p = self.tooth_at(0, l1 / self.pinion.base_radius);
+        let g = self.tooth_at(1, l2 / self.gear.base_radius);
         let total = 1.0 / (1.0 / self.hertz + p.compliance() + g.compliance());
         PairStiffness {
             hertz: self.hertz,

@@ -65,7 +65,7 @@
 //!   A/Solids 27, 691–705.
 //! * X. Tian (2004), M.Sc. thesis, University of Alberta (the cracked-tooth energy method).
 
-use super::energy::{EnergyModel, ToothGeometry, ToothStiffness};
+use super::energy::{EnergyModel, FilletNodes, ToothGeometry, ToothStiffness};
 use super::stiffness::{PeriodTable, StiffnessModel, StiffnessTable};
 use serde::Serialize;
 use thiserror::Error;
@@ -312,6 +312,7 @@ impl EnergyModel {
     /// Stiffness of one tooth of gear `g` loaded at roll angle `roll`, with its faults and
     /// whether the contact point is on its spall: the crack's reduced sections, then the spall's
     /// width factor on that (cracked or healthy) beam.
+    #[cfg(test)] // (the engine uses the form with its fillet nodes built once)
     pub(crate) fn faulty_tooth(
         &self,
         g: usize,
@@ -319,13 +320,47 @@ impl EnergyModel {
         f: &ToothFaults<'_>,
         on_spall: bool,
     ) -> ToothStiffness {
-        let t = self.tooth(g);
-        let mut k = match f.crack {
+        self.faulty_tooth_on(g, roll, f, on_spall, self.cracked_fillet(g, f).as_ref())
+    }
+
+    /// The reduced section of a tooth of gear `g` with a root crack `depth` deep at `angle`:
+    /// h ↦ (h + min(h, h_q))/2 with h_q = h_r − q·sin ν (h in units of `unit` [m]), `None`
+    /// without a crack (or one of depth 0).
+    fn crack_section(
+        &self,
+        g: usize,
+        f: &ToothFaults<'_>,
+    ) -> Option<impl Fn(f64, f64) -> f64 + Copy> {
+        match f.crack {
             Some(&ToothFault::Crack { depth, angle }) if depth > 0.0 => {
-                let hq = t.root_half_thickness - depth * angle.sin();
-                t.stiffness_with(roll, &self.gl, move |h, unit| 0.5 * (h + h.min(hq / unit)))
+                let hq = self.tooth(g).root_half_thickness - depth * angle.sin();
+                Some(move |h: f64, unit: f64| 0.5 * (h + h.min(hq / unit)))
             }
-            _ => t.stiffness_at(roll, &self.gl),
+            _ => None,
+        }
+    }
+
+    /// The fillet nodes of a cracked tooth's section ([`ToothGeometry::fillet_nodes`]), built
+    /// once per faulty tooth; `None` without a crack.
+    fn cracked_fillet(&self, g: usize, f: &ToothFaults<'_>) -> Option<FilletNodes> {
+        let section = self.crack_section(g, f)?;
+        Some(self.tooth(g).fillet_nodes(&self.gl, section))
+    }
+
+    /// [`Self::faulty_tooth`] with the cracked fillet nodes `cracked` already built.
+    fn faulty_tooth_on(
+        &self,
+        g: usize,
+        roll: f64,
+        f: &ToothFaults<'_>,
+        on_spall: bool,
+        cracked: Option<&FilletNodes>,
+    ) -> ToothStiffness {
+        let mut k = match (self.crack_section(g, f), cracked) {
+            (Some(section), Some(nodes)) => {
+                self.tooth(g).stiffness_with(roll, &self.gl, section, nodes)
+            }
+            _ => self.tooth_at(g, roll),
         };
         if let (true, Some(&ToothFault::Spall { width, .. })) = (on_spall, f.spall) {
             let f = self.width_factor(width);
@@ -346,10 +381,24 @@ impl EnergyModel {
     /// teeth carrying `faults`, `on_spall[g]` when tooth g's contact point is on its spall [N/m].
     /// With no fault this is [`EnergyModel::pair_at`]'s total, bit for bit.
     pub fn faulty_pair(&self, s: f64, faults: [ToothFaults<'_>; 2], on_spall: [bool; 2]) -> f64 {
+        let cracked = [0, 1].map(|g| self.cracked_fillet(g, &faults[g]));
+        self.faulty_pair_on(s, faults, on_spall, &cracked)
+    }
+
+    /// [`Self::faulty_pair`] with the teeth's cracked fillet nodes already built.
+    fn faulty_pair_on(
+        &self,
+        s: f64,
+        faults: [ToothFaults<'_>; 2],
+        on_spall: [bool; 2],
+        cracked: &[Option<FilletNodes>; 2],
+    ) -> f64 {
         let l1 = self.mesh.start_of_contact + s;
         let l2 = self.mesh.line_of_action - l1;
-        let p = self.faulty_tooth(0, l1 / self.pinion.base_radius, &faults[0], on_spall[0]);
-        let g = self.faulty_tooth(1, l2 / self.gear.base_radius, &faults[1], on_spall[1]);
+        let roll = [l1 / self.pinion.base_radius, l2 / self.gear.base_radius];
+        let [p, g] = [0, 1].map(|g| {
+            self.faulty_tooth_on(g, roll[g], &faults[g], on_spall[g], cracked[g].as_ref())
+        });
         let mut hertz = self.hertz;
         for (f, on) in faults.iter().zip(on_spall) {
             if let (true, Some(&ToothFault::Spall { width, .. })) = (on, f.spall) {
@@ -530,11 +579,13 @@ impl EnergyModel {
         }
         // Each pair's stiffness, 0 out of contact; the total is (0 + k_a) + k_b, as before.
         let slot = |p: &PairInCycle<'_>, offset: f64| -> Vec<f64> {
+            let cracked = [0, 1].map(|g| self.cracked_fillet(g, &p.faults[g]));
+            let k = |x: f64| {
+                let s = (offset + x) * pb;
+                self.faulty_pair_on(s, p.faults, p.on_spall(x, eps), &cracked)
+            };
             u.iter()
-                .map(|&x| match p.in_contact(x) {
-                    true => self.faulty_pair((offset + x) * pb, p.faults, p.on_spall(x, eps)),
-                    false => 0.0,
-                })
+                .map(|&x| if p.in_contact(x) { k(x) } else { 0.0 })
                 .collect()
         };
         let slots = [slot(&a, 0.0), slot(&b, 1.0)];

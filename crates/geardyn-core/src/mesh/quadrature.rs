@@ -65,6 +65,46 @@ impl GaussLegendre {
         }
         sum
     }
+
+    /// [`Self::integrate`] of two integrands that share their work (`f` returns both values at
+    /// one node): each sum is accumulated in the same order, so each is bit for bit the
+    /// single-integrand result.
+    pub fn integrate2(
+        &self,
+        a: f64,
+        b: f64,
+        panels: usize,
+        mut f: impl FnMut(f64) -> [f64; 2],
+    ) -> [f64; 2] {
+        let panels = panels.max(1);
+        let h = (b - a) / panels as f64;
+        let mut sum = [0.0; 2];
+        for p in 0..panels {
+            let mid = a + (p as f64 + 0.5) * h;
+            let half = 0.5 * h;
+            for (x, w) in self.nodes.iter().zip(&self.weights) {
+                let [f0, f1] = f(mid + half * x);
+                sum[0] += w * half * f0;
+                sum[1] += w * half * f1;
+            }
+        }
+        sum
+    }
+
+    /// The nodes x and weight factors w·h/2 of [`Self::integrate`] on [a, b] with `panels`
+    /// panels, in its summation order: Σ factor·f(x) over them is its result bit for bit.
+    pub fn points(&self, a: f64, b: f64, panels: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let panels = panels.max(1);
+        let h = (b - a) / panels as f64;
+        (0..panels).flat_map(move |p| {
+            let mid = a + (p as f64 + 0.5) * h;
+            let half = 0.5 * h;
+            self.nodes
+                .iter()
+                .zip(&self.weights)
+                .map(move |(x, w)| (mid + half * x, w * half))
+        })
+    }
 }
 
 #[cfg(test)]
@@ -89,5 +129,18 @@ mod tests {
         let g = GaussLegendre::new(8);
         let got = g.integrate(0.0, std::f64::consts::PI, 4, f64::sin);
         assert!((got - 2.0).abs() < 1e-13);
+    }
+
+    #[test]
+    fn the_shared_and_tabulated_forms_are_the_single_integral_bit_for_bit() {
+        let g = GaussLegendre::new(16);
+        let (f, h) = (|x: f64| x.sin() / (1.5 + x), |x: f64| (0.3 * x).exp());
+        for (a, b, panels) in [(0.0, 1.0, 1), (-0.7, 2.3, 4), (0.2, -1.1, 8)] {
+            let want = [g.integrate(a, b, panels, f), g.integrate(a, b, panels, h)];
+            assert_eq!(g.integrate2(a, b, panels, |x| [f(x), h(x)]), want);
+            let tabulated = g.points(a, b, panels).fold(0.0, |s, (x, w)| s + w * f(x));
+            assert_eq!(tabulated.to_bits(), want[0].to_bits());
+            assert_eq!(g.points(a, b, panels).count(), 16 * panels);
+        }
     }
 }
