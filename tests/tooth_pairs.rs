@@ -335,6 +335,59 @@ fn ste_command_and_bad_input() {
         .lines()
         .count();
     assert_eq!(rows, 1 + 1081 * 16);
+    // The figure: a PNG, and an SVG with the two panels' axes in µm.
+    let png = std::fs::read(out.join("ste.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let svg = std::fs::read_to_string(out.join("ste.svg")).unwrap();
+    for label in ["STE [µm]", "amplitude [µm]", "mesh order", "mesh harmonics"] {
+        assert!(svg.contains(label), "ste.svg lacks {label:?}");
+    }
+    // --no-plots: the same tables, no figure.
+    let bare = dir.path().join("bare");
+    let o = geardyn(&[
+        "ste",
+        "cases/paper-energy.toml",
+        "--out",
+        bare.to_str().unwrap(),
+        "--samples",
+        "16",
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["ste.csv", "ste_spectrum.csv", "ste.json"] {
+        assert_eq!(
+            std::fs::read(bare.join(f)).unwrap(),
+            std::fs::read(out.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(!bare.join("ste.png").exists() && !bare.join("ste.svg").exists());
+    // Bad input to `geardyn ste`: the key or flag named, exit 2, nothing written.
+    for (extra, key) in [
+        (
+            vec!["--set", "pinion.tip_relief=2e-5"],
+            "pinion.tip_relief_length",
+        ),
+        (
+            vec!["--set", "gear.accuracy_grade=13"],
+            "gear.accuracy_grade",
+        ),
+        (vec!["--samples", "4"], "--samples"),
+    ] {
+        let bad = dir.path().join("bad-ste");
+        let mut args = vec![
+            "ste",
+            "cases/paper-energy.toml",
+            "--out",
+            bad.to_str().unwrap(),
+        ];
+        args.extend(&extra);
+        let o = geardyn(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(key), "{extra:?}: {err}");
+        assert!(!bad.exists(), "{extra:?}");
+    }
     for (sets, key) in [
         (vec!["pinion.tip_relief=2e-5"], "pinion.tip_relief_length"),
         (vec!["pinion.tip_relief=2e-5", "pinion.tip_relief_length=0.5"], "pinion.tip_relief_length"),

@@ -9,12 +9,15 @@
 //!   force F = T1/r_b1; F/k(u) for error-free teeth), `pairs_in_contact` [-];
 //! * `ste_spectrum.csv`: `mesh_order` (harmonic of the mesh frequency), `pinion_order` (of the
 //!   pinion's rotation), `amplitude` [m], one-sided, over the whole period (exact bins);
-//! * `ste.json`: the force, the period, peak-to-peak, mean and the first five mesh harmonics.
+//! * `ste.json`: the force, the period, peak-to-peak, mean and the first five mesh harmonics;
+//! * `ste.png` / `ste.svg` (not with `--no-plots`): the STE [µm] over the period against mesh
+//!   position over the period and over the first pinion revolution, above its spectrum [µm]
+//!   against mesh order with the mesh harmonics marked.
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
-use crate::analysis::ste::{hunting_period, LoadedSte};
+use crate::analysis::ste::CaseSte;
+use crate::output::plot::{Figure, Legend, Panels, Series};
 use crate::output::write_atomic;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `geardyn ste`.
@@ -22,16 +25,19 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     case: CaseArgs,
-    /// Output folder (created if missing): ste.csv, ste_spectrum.csv, ste.json.
+    /// Output folder (created if missing): ste.csv, ste_spectrum.csv, ste.json, ste.svg, ste.png.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Samples per mesh cycle, 8 … 100000.
     #[arg(long, value_name = "N", default_value_t = 64)]
     samples: usize,
+    /// Skip the figure (ste.svg, ste.png).
+    #[arg(long)]
+    no_plots: bool,
 }
 
 /// The STE of the case's mesh.
-fn compute(args: &Args) -> Result<(LoadedSte, String, u32), CliError> {
+fn compute(args: &Args) -> Result<CaseSte, CliError> {
     if !(8..=100_000).contains(&args.samples) {
         return Err(CliError::Flag {
             flag: "--samples",
@@ -39,48 +45,34 @@ fn compute(args: &Args) -> Result<(LoadedSte, String, u32), CliError> {
             reason: "the samples per mesh cycle must be 8 … 100000".into(),
         });
     }
-    let mut file = args.case.case_file()?;
-    let plain = file.resolve()?;
-    plain.pair_for("geardyn ste")?;
-    if plain.energy.is_none() {
-        let model = plain.pair.as_ref().map_or("?", |p| p.stiffness.name());
-        return Err(CliError::Case(crate::case::CaseError::NotAllowed {
-            key: "mesh.model".into(),
-            value: format!("\"{model}\""),
-            rule: "geardyn ste needs the tooth pairs of the potential-energy model: mesh.model = \"energy\"".into(),
-        }));
-    }
-    // The pairs of an error-free mesh too (the combined spring's STE is F/k(u)).
-    file.set("mesh.tooth_pairs=true")?;
-    let case = file.resolve()?;
-    let pair = case.pair_for("geardyn ste")?;
-    let pairs = case.drivetrain.meshes[0]
-        .pairs
-        .clone()
-        .expect("an energy mesh with tooth_pairs = true has its pairs");
-    let teeth = [pair.pinion.teeth, pair.gear.teeth];
-    let force = pair.input_torque / pair.geometry.pinion.base;
-    let ste = LoadedSte::of(&pairs, force, hunting_period(teeth), args.samples);
-    Ok((ste, case.name.clone(), teeth[0]))
+    let file = args.case.case_file()?;
+    Ok(CaseSte::of(&file, args.samples, "geardyn ste")?)
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    let (ste, name, z1) = compute(args)?;
+    let c = compute(args)?;
     let out = prepare_out(&args.out, "ste")?;
     let files: [(&str, String); 3] = [
-        ("ste.csv", ste_csv(&ste, z1)),
-        ("ste_spectrum.csv", spectrum_csv(&ste, z1)),
-        ("ste.json", summary_json(&ste, &name)),
+        ("ste.csv", c.ste_csv()),
+        ("ste_spectrum.csv", c.spectrum_csv()),
+        ("ste.json", c.summary_json()),
     ];
     for (file, text) in &files {
         let path = out.join(file);
         write_atomic(&path, |w| w.write_all(text.as_bytes()))
             .map_err(|e| CliError::write(&path, e))?;
     }
+    if !args.no_plots {
+        figure(&c)
+            .save(&out.join("ste"))
+            .map_err(|e| CliError::Failed(format!("cannot draw the STE figure: {e}")))?;
+    }
     finish_out(out)?;
+    let ste = &c.ste;
     let h = ste.mesh_harmonics(1);
     report(format_args!(
-        "geardyn ste: {name} — F = {:.6e} N over {} mesh cycles: STE p2p {:.6e} m, 1st mesh harmonic {:.6e} m → {}",
+        "geardyn ste: {} — F = {:.6e} N over {} mesh cycles: STE p2p {:.6e} m, 1st mesh harmonic {:.6e} m → {}",
+        c.name,
         ste.force,
         ste.cycles,
         ste.peak_to_peak(),
@@ -90,39 +82,92 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
-fn ste_csv(ste: &LoadedSte, z1: u32) -> String {
-    let mut s = String::from("mesh_position,pinion_angle_deg,ste,pairs_in_contact\n");
-    for i in 0..ste.ste.len() {
-        let u = ste.mesh_position[i];
-        let angle = u * 360.0 / z1 as f64;
-        let _ = writeln!(
-            s,
-            "{u},{angle},{:e},{}",
-            ste.ste[i], ste.pairs_in_contact[i]
-        );
-    }
-    s
-}
+/// Highest mesh order drawn in the spectrum panel (below Nyquist: `samples_per_cycle` / 2).
+const ORDERS: f64 = 6.5;
 
-fn spectrum_csv(ste: &LoadedSte, z1: u32) -> String {
-    let spectrum = ste.spectrum();
-    let mut s = String::from("mesh_order,pinion_order,amplitude\n");
-    for (f, a) in spectrum.frequency.iter().zip(&spectrum.amplitude) {
-        let _ = writeln!(s, "{f},{},{a:e}", f * z1 as f64);
-    }
-    s
-}
+/// The STE over the period and over the first pinion revolution above its spectrum, in µm.
+fn figure(c: &CaseSte) -> Panels {
+    let ste = &c.ste;
+    let um = 1e6;
+    let [z1, z2] = c.teeth;
+    let y: Vec<f64> = ste.ste.iter().map(|d| d * um).collect();
+    let mean = c.mean() * um;
+    let lo = y.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // A flat STE (rigid, error-free teeth: zero) still gets a range.
+    let span = (hi - lo).max(1e-3 * hi.abs()).max(1e-9);
+    let period = ste.cycles as f64;
+    let over = Figure::new(
+        format!(
+            "{}: loaded STE at F = {:.0} N over the hunting-tooth period ({} mesh periods, z = {z1}/{z2})",
+            c.name, ste.force, ste.cycles
+        ),
+        "mesh position u [mesh periods]",
+        "STE [µm]",
+    )
+    .with_x_range(0.0, period)
+    // Headroom above the curve for the legend.
+    .with_y_range(lo - 0.05 * span, hi + 0.3 * span)
+    .with_legend(Legend::UpperRight)
+    .with_series(Series::line("STE", ste.mesh_position.clone(), y.clone()).color(0))
+    .with_series(
+        Series::line(
+            format!("mean {mean:.3} µm, peak-to-peak {:.3} µm", ste.peak_to_peak() * um),
+            vec![0.0, period],
+            vec![mean, mean],
+        )
+        .color(3),
+    );
+    // One pinion revolution, where each mesh cycle's shape shows.
+    let n = (z1 as usize * ste.samples_per_cycle + 1).min(y.len());
+    let zoom = Figure::new(
+        format!("the first pinion revolution ({z1} mesh periods)"),
+        "mesh position u [mesh periods]",
+        "STE [µm]",
+    )
+    .with_x_range(0.0, z1 as f64)
+    .with_x_tick_step(1.0)
+    .with_y_range(lo - 0.05 * span, hi + 0.05 * span)
+    .with_legend(Legend::Hidden)
+    .with_series(Series::line("", ste.mesh_position[..n].to_vec(), y[..n].to_vec()).color(0));
 
-fn summary_json(ste: &LoadedSte, name: &str) -> String {
-    let mean = ste.ste.iter().sum::<f64>() / ste.ste.len() as f64;
-    let value = serde_json::json!({
-        "case": name,
-        "units": {"force": "N", "ste": "m", "mesh_harmonics": "m"},
-        "force": ste.force,
-        "period_mesh_cycles": ste.cycles,
-        "samples_per_cycle": ste.samples_per_cycle,
-        "ste": {"mean": mean, "p2p": ste.peak_to_peak()},
-        "mesh_harmonics": ste.mesh_harmonics(5),
-    });
-    serde_json::to_string_pretty(&value).expect("JSON of numbers") + "\n"
+    // The spectrum without its mean, on a log axis that reaches 1e-5 of its largest line: the
+    // bins below sit on the floor, so the lines stand up from it.
+    let s = ste.spectrum();
+    let hi = (ORDERS.min(ste.samples_per_cycle as f64 / 2.0) * period) as usize;
+    let hi = hi.min(s.amplitude.len() - 1);
+    let amps: Vec<f64> = s.amplitude[1..=hi].iter().map(|a| a * um).collect();
+    let top = amps.iter().copied().fold(0.0, f64::max);
+    let top = if top > 0.0 { top } else { 1.0 };
+    let floor = top * 1e-5;
+    let clamped: Vec<f64> = amps.iter().map(|a| a.max(floor)).collect();
+    let harmonics: Vec<usize> = (1..)
+        .map(|h| h * ste.cycles)
+        .take_while(|&i| i <= hi)
+        .collect();
+    let spectrum = Figure::new(
+        format!(
+            "STE spectrum over the period (resolution 1/{} mesh order; pinion order = {z1} × mesh order)",
+            ste.cycles
+        ),
+        "mesh order (frequency / mesh frequency f_m) [-]",
+        "amplitude [µm]",
+    )
+    .with_log_y(true)
+    .with_y_range(floor, top * 3.0)
+    .with_x_range(0.0, hi as f64 / period)
+    .with_legend(Legend::Auto)
+    .with_series(Series::line("spectrum", s.frequency[1..=hi].to_vec(), clamped).color(0))
+    .with_series(
+        Series::markers(
+            "mesh harmonics h·f_m",
+            harmonics.iter().map(|&i| s.frequency[i]).collect::<Vec<_>>(),
+            harmonics
+                .iter()
+                .map(|&i| (s.amplitude[i] * um).max(floor))
+                .collect::<Vec<_>>(),
+        )
+        .color(3),
+    );
+    Panels::stacked(vec![over, zoom, spectrum]).with_size(1200, 1400)
 }
