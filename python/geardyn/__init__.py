@@ -10,7 +10,7 @@ float64 arrays in SI units (s, m, rad, N, N·m, Hz).
     >>> r.t, r["dte"], r.summary["dte"]["p2p"]
 
 Functions: :func:`load_case`, :func:`run`, :func:`sweep`, :func:`modes`, :func:`stiffness`,
-:func:`paper`. Errors: :class:`CaseError` (bad input; a :class:`ValueError`) and
+:func:`ste`, :func:`paper`. Errors: :class:`CaseError` (bad input; a :class:`ValueError`) and
 :class:`SimulationError` (a failed integration; a :class:`RuntimeError`).
 """
 
@@ -32,11 +32,13 @@ __all__ = [
     "SimulationError",
     "Result",
     "SweepResult",
+    "SteResult",
     "load_case",
     "run",
     "sweep",
     "modes",
     "stiffness",
+    "ste",
     "paper",
     "condition_indicators",
 ]
@@ -327,6 +329,109 @@ def stiffness(case: Union[Case, PathOrText], samples: int = 720) -> dict:
     pair's stiffness and its compliance parts [N/m] (NaN out of contact).
     """
     return _geardyn.stiffness(_as_case(case), samples)
+
+
+class SteResult:
+    """The loaded static transmission error of a tooth-pair mesh (``geardyn ste``).
+
+    Attributes
+    ----------
+    mesh_position : numpy.ndarray
+        Mesh positions u [mesh cycles], ``samples_per_cycle`` per cycle over the hunting-tooth
+        period (``ste.csv``'s ``mesh_position``).
+    pinion_angle_deg : numpy.ndarray
+        The pinion's turn from u = 0 [deg].
+    ste : numpy.ndarray
+        The STE δ(u) [m]: the deflection along the line of action that carries the static
+        mesh force, separations that the load does not close included.
+    pairs_in_contact : numpy.ndarray
+        Tooth pairs touching at each position (uint8).
+    mesh_order, pinion_order, amplitude : numpy.ndarray
+        ``ste_spectrum.csv``: the one-sided amplitude spectrum [m] against the harmonic of the
+        mesh frequency and of the pinion's rotation (exact bins over the whole period).
+    summary : dict
+        ``ste.json``; its numbers also as attributes: ``force`` [N], ``period_mesh_cycles``,
+        ``samples_per_cycle``, ``mean`` and ``p2p`` [m], ``mesh_harmonics`` (the amplitudes
+        of the mesh harmonics 1 … 5 [m]).
+    """
+
+    def __init__(self, raw: Mapping[str, Any]):
+        self.mesh_position: np.ndarray = raw["mesh_position"]
+        self.pinion_angle_deg: np.ndarray = raw["pinion_angle_deg"]
+        self.ste: np.ndarray = raw["ste"]
+        self.pairs_in_contact: np.ndarray = raw["pairs_in_contact"]
+        self.mesh_order: np.ndarray = raw["mesh_order"]
+        self.pinion_order: np.ndarray = raw["pinion_order"]
+        self.amplitude: np.ndarray = raw["amplitude"]
+        self.summary: dict = json.loads(raw["summary_json"])
+        self.force: float = self.summary["force"]
+        self.period_mesh_cycles: int = self.summary["period_mesh_cycles"]
+        self.samples_per_cycle: int = self.summary["samples_per_cycle"]
+        self.mean: float = self.summary["ste"]["mean"]
+        self.p2p: float = self.summary["ste"]["p2p"]
+        self.mesh_harmonics: np.ndarray = np.asarray(self.summary["mesh_harmonics"], dtype=float)
+
+    def to_pandas(self):
+        """``ste.csv`` as a ``pandas.DataFrame`` (needs pandas)."""
+        return _frame(
+            {
+                "mesh_position": self.mesh_position,
+                "pinion_angle_deg": self.pinion_angle_deg,
+                "ste": self.ste,
+                "pairs_in_contact": self.pairs_in_contact,
+            }
+        )
+
+    def spectrum_to_pandas(self):
+        """``ste_spectrum.csv`` as a ``pandas.DataFrame`` (needs pandas)."""
+        return _frame(
+            {
+                "mesh_order": self.mesh_order,
+                "pinion_order": self.pinion_order,
+                "amplitude": self.amplitude,
+            }
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"<geardyn.SteResult: F = {self.force:.6g} N over {self.period_mesh_cycles} mesh "
+            f"cycles, STE p2p {self.p2p:.6g} m, 1st mesh harmonic {self.mesh_harmonics[0]:.6g} m>"
+        )
+
+
+def ste(
+    case: Union[Case, PathOrText],
+    samples: int = 64,
+    set: Optional[Mapping[str, Any]] = None,
+) -> SteResult:
+    """Loaded static transmission error of a pair-format case (``geardyn ste``), to the last bit.
+
+    The case needs ``mesh.model = "energy"``; its tooth pairs (with the tip relief and pitch
+    deviations the case sets) are turned quasi-statically under the mesh force T1/r_b1 over
+    the hunting-tooth period lcm(z1, z2) mesh cycles (docs/model.md §4c).
+
+    Parameters
+    ----------
+    case : Case or str or path-like
+        A :class:`Case`, or a path / TOML text for :func:`load_case`.
+    samples : int
+        Samples per mesh cycle, 8 … 100000 (``--samples``).
+    set : dict, optional
+        Overrides by dotted key (``--set``), ``{"pinion.accuracy_grade": 6}``.
+
+    Returns
+    -------
+    SteResult
+        ``result.ste`` [m] against ``result.mesh_position`` [mesh cycles]; the spectrum
+        ``result.amplitude`` [m] against ``result.mesh_order``; ``result.summary`` (``ste.json``).
+
+    Raises
+    ------
+    CaseError
+        Bad case, override or ``samples`` (the message names the key), or a case without the
+        energy model's tooth pairs (``mesh.model``).
+    """
+    return SteResult(_geardyn.ste(_as_case(case), samples, None if set is None else dict(set)))
 
 
 def paper(out: Optional[PathOrText] = None, case: Optional[Union[Case, PathOrText]] = None) -> dict:

@@ -43,6 +43,7 @@ fn _geardyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::modes, m)?)?;
     m.add_function(wrap_pyfunction!(run::stiffness, m)?)?;
+    m.add_function(wrap_pyfunction!(run::ste, m)?)?;
     m.add_function(wrap_pyfunction!(run::paper, m)?)?;
     m.add_function(wrap_pyfunction!(run::condition_indicators, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;

@@ -5,6 +5,7 @@ use crate::case::{case_err, resolve, Case};
 use crate::convert::csv_columns;
 use crate::SimulationError;
 use geardyn_core::analysis::modes::modes_json;
+use geardyn_core::analysis::ste::CaseSte;
 use geardyn_core::case::CaseFile;
 use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
 use geardyn_core::output::run_indicators::indicators_json;
@@ -189,6 +190,47 @@ pub fn stiffness<'py>(
         .detach(|| energy_tvms(&c, samples).map(|t| stiffness_csv(&c, t.as_ref(), samples)))
         .map_err(SimulationError::new_err)?;
     csv_columns(py, &csv)
+}
+
+/// `geardyn ste` of a pair-format energy case with `set` overrides, `samples` points per mesh
+/// cycle: `{mesh_position, pinion_angle_deg, ste, pairs_in_contact, mesh_order, pinion_order,
+/// amplitude}` as arrays (the columns of `ste.csv` and `ste_spectrum.csv`) and `summary_json`
+/// (`ste.json`).
+#[pyfunction]
+#[pyo3(signature = (case, samples = 64, set = None))]
+pub fn ste<'py>(
+    py: Python<'py>,
+    case: &Case,
+    samples: usize,
+    set: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(8..=100_000).contains(&samples) {
+        return Err(case_err(format!(
+            "samples={samples}: the samples per mesh cycle must be 8 … 100000"
+        )));
+    }
+    let file = case.with_overrides(set)?;
+    resolve(py, &file)?;
+    let c = py
+        .detach(|| CaseSte::of(&file, samples, "geardyn.ste"))
+        .map_err(case_err)?;
+    let spectrum = c.ste.spectrum();
+    let z1 = c.teeth[0] as f64;
+    let out = PyDict::new(py);
+    out.set_item(
+        "pinion_angle_deg",
+        PyArray1::from_vec(py, c.pinion_angle_deg()),
+    )?;
+    out.set_item("summary_json", c.summary_json())?;
+    let pairs: Vec<u8> = c.ste.pairs_in_contact;
+    out.set_item("pairs_in_contact", PyArray1::from_vec(py, pairs))?;
+    out.set_item("mesh_position", PyArray1::from_vec(py, c.ste.mesh_position))?;
+    out.set_item("ste", PyArray1::from_vec(py, c.ste.ste))?;
+    let orders: Vec<f64> = spectrum.frequency.iter().map(|f| f * z1).collect();
+    out.set_item("mesh_order", PyArray1::from_vec(py, spectrum.frequency))?;
+    out.set_item("pinion_order", PyArray1::from_vec(py, orders))?;
+    out.set_item("amplitude", PyArray1::from_vec(py, spectrum.amplitude))?;
+    Ok(out)
 }
 
 /// The paper study of a base case (`None`: the built-in paper case) with overrides; writes its

@@ -198,3 +198,25 @@ def test_planetary_train_and_set_equal_the_cli(cli, tmp_path):
     assert (kinds.count("rotational"), kinds.count("translational"), kinds.count("planet")) == (6, 12, 3)
     with pytest.raises(geardyn.CaseError, match=r"\[motors.NAME\]"):
         geardyn.run(alone)
+
+
+def test_ste_equals_the_cli_csv_and_json(cli, tmp_path):
+    case = ROOT / "cases" / "paper-energy.toml"
+    cli("ste", case, "--set", "pinion.accuracy_grade=6", "--samples", 16, "--no-plots",
+        "--out", tmp_path, "-q")
+    got = geardyn.ste(case, samples=16, set={"pinion.accuracy_grade": 6})
+    for name in ("ste", "ste_spectrum"):
+        lines = (tmp_path / f"{name}.csv").read_text().splitlines()
+        for col, cells in csv_cells(lines).items():
+            if col == "pairs_in_contact":
+                assert got.pairs_in_contact.tolist() == [int(c) for c in cells]
+            else:
+                want = np.array([float(c) for c in cells])
+                assert np.array_equal(bits(getattr(got, col)), bits(want)), (name, col)
+    assert got.summary == json.loads((tmp_path / "ste.json").read_text())
+    # The hunting-tooth period of 23/47 teeth, 16 samples per mesh cycle.
+    assert got.period_mesh_cycles == 1081
+    assert len(got.ste) == 1081 * 16
+    # The spectrum's bin at one mesh order is the summary's first mesh harmonic.
+    assert got.mesh_order[1081] == 1.0
+    assert got.amplitude[1081] == got.mesh_harmonics[0]

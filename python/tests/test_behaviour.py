@@ -185,3 +185,17 @@ def test_condition_indicators_of_known_signals():
     assert 2.5 < fm4[0] < 3.5 and fm4[1] > 10, fm4
     with pytest.raises(geardyn.CaseError, match="band"):
         geardyn.condition_indicators(sine, fs, shaft, z, band=(500.0, 2 * fs))
+
+
+def test_ste_bad_input_names_the_key(paper_toml):
+    energy = paper_toml.parent / "paper-energy.toml"
+    # The rectangular wave has no tooth pairs.
+    with pytest.raises(ValueError, match="mesh.model") as e:
+        geardyn.ste(paper_toml)
+    assert isinstance(e.value, geardyn.CaseError)
+    with pytest.raises(geardyn.CaseError, match="pinion.tip_relief_length"):
+        geardyn.ste(energy, set={"pinion.tip_relief": 2e-5})
+    with pytest.raises(geardyn.CaseError, match="pinion.accuracy_grade"):
+        geardyn.ste(energy, set={"pinion.accuracy_grade": 12})
+    with pytest.raises(geardyn.CaseError, match="samples"):
+        geardyn.ste(energy, samples=4)
