@@ -447,3 +447,242 @@ fn pitch_deviations_set_the_longest_period() {
         assert_eq!(PeriodContext::of(&sim).longest_period(), want, "{sets:?}");
     }
 }
+
+/// A drivetrain-format case of cases/ with the energy model of cases/paper-energy.toml on
+/// every mesh (steel, 20 mm face width, bores of 20 mm in the pinions and 40 mm in the gears):
+/// cases/paper-drivetrain.toml gives the paper-energy pair in the drivetrain format.
+fn energy_drivetrain(case: &str, dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(case),
+    )
+    .unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap().trim();
+        if ["single_tooth_stiffness", "double_tooth_stiffness", "model"].contains(&key)
+            && !line.contains("\"pi\"")
+            && !line.contains("constant")
+            && !line.contains("balanced")
+        {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+        if line.starts_with("[gears.") {
+            let bore = if line.contains("pinion") {
+                0.020
+            } else {
+                0.040
+            };
+            out.push_str(&format!(
+                "face_width = 0.020\nyoungs_modulus = 206e9\npoissons_ratio = 0.3\n\
+                 bore_diameter = {bore}\nprofile_shift = 0.0\ndedendum_coefficient = 1.25\n"
+            ));
+        }
+        if line.starts_with("[meshes.") {
+            out.push_str("model = \"energy\"\n");
+        }
+    }
+    let path = dir.join(case);
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+/// CSV columns by name.
+fn columns(path: &std::path::Path) -> std::collections::HashMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for l in lines {
+        for (c, v) in cols.iter_mut().zip(l.split(',')) {
+            c.push(v.parse().unwrap());
+        }
+    }
+    names.into_iter().zip(cols).collect()
+}
+
+/// `geardyn ste` of a drivetrain-format case: each energy mesh under its static load, in files
+/// named after it. The paper-energy pair written as a drivetrain (a motor of 50 N·m on the
+/// pinion against a balanced load) gives the pair case's STE and spectrum to 1e-12, with a
+/// grade-6 pinion and gear tip relief; `--mesh` selects it; a bad `--mesh` and a mesh without
+/// the energy model are named, exit 2, nothing written.
+#[test]
+fn drivetrain_ste_equals_the_pair_ste() {
+    let dir = tempfile::tempdir().unwrap();
+    let dt = energy_drivetrain("paper-drivetrain.toml", dir.path());
+    let errors = |prefix: &str| {
+        [
+            format!("{prefix}pinion.accuracy_grade=6"),
+            format!("{prefix}gear.tip_relief=1.5e-5"),
+            format!("{prefix}gear.tip_relief_length=1.5e-3"),
+        ]
+    };
+    let ste = |case: &str, out: &std::path::Path, sets: &[String], extra: &[&str]| {
+        let mut args = vec![
+            "ste",
+            case,
+            "--out",
+            out.to_str().unwrap(),
+            "--samples",
+            "16",
+        ];
+        for s in sets {
+            args.extend(["--set", s.as_str()]);
+        }
+        args.extend(extra);
+        geardyn(&args)
+    };
+    let p = dir.path().join("pair");
+    let o = ste("cases/paper-energy.toml", &p, &errors(""), &["--no-plots"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (extra, tag) in [(&[][..], "all"), (&["--mesh", "mesh"][..], "one")] {
+        let d = dir.path().join(tag);
+        let o = ste(dt.to_str().unwrap(), &d, &errors("gears."), extra);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut names: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n != ".geardyn-manifest.json")
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "ste.mesh.csv",
+                "ste.mesh.json",
+                "ste.mesh.png",
+                "ste.mesh.svg",
+                "ste_spectrum.mesh.csv"
+            ]
+        );
+        let json = |path: std::path::PathBuf| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+        };
+        let (jp, jd) = (json(p.join("ste.json")), json(d.join("ste.mesh.json")));
+        let (fp, fd) = (jp["force"].as_f64().unwrap(), jd["force"].as_f64().unwrap());
+        assert!((fp - fd).abs() < 1e-12 * fp, "force {fp} vs {fd}");
+        assert_eq!(jd["period_mesh_cycles"], 1081);
+        assert_eq!(jd["mesh"], "mesh");
+        for (a, b, col) in [
+            ("ste.csv", "ste.mesh.csv", "ste"),
+            ("ste_spectrum.csv", "ste_spectrum.mesh.csv", "amplitude"),
+        ] {
+            let (cp, cd) = (columns(&p.join(a)), columns(&d.join(b)));
+            assert_eq!(cp.len(), cd.len());
+            for (name, x) in &cp {
+                let y = &cd[name];
+                assert_eq!(x.len(), y.len(), "{b} {name}");
+                if name == col {
+                    let scale = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                    let worst = x
+                        .iter()
+                        .zip(y)
+                        .map(|(u, v)| (u - v).abs())
+                        .fold(0.0, f64::max);
+                    assert!(worst < 1e-12 * scale, "{b} {name}: {worst:e} of {scale:e}");
+                } else {
+                    assert_eq!(x, y, "{b} {name}");
+                }
+            }
+        }
+        // The pitch deviations and the relief are in it: not the error-free STE.
+        let c = columns(&d.join("ste.mesh.csv"));
+        let p2p = jd["ste"]["p2p"].as_f64().unwrap();
+        assert!(p2p > 1e-5, "p2p {p2p}");
+        assert_eq!(c["ste"].len(), 1081 * 16);
+    }
+    // Bad input: the flag or the key named, exit 2, nothing written.
+    let bad = dir.path().join("bad");
+    for (case, extra, key) in [
+        (dt.to_str().unwrap(), vec!["--mesh", "stage2"], "--mesh"),
+        ("cases/paper-drivetrain.toml", vec![], "meshes.mesh.model"),
+        (
+            "cases/paper-drivetrain.toml",
+            vec!["--mesh", "mesh"],
+            "meshes.mesh.model",
+        ),
+        (
+            "cases/paper-energy.toml",
+            vec!["--mesh", "stage2"],
+            "--mesh",
+        ),
+    ] {
+        let o = ste(case, &bad, &[], &extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{case} {extra:?}: {err}");
+        assert!(err.contains(key), "{case} {extra:?}: {err}");
+        assert!(!bad.exists());
+    }
+}
+
+/// Two stages, each mesh under its own static load: the drum's 1500 N·m gives stage 2 the
+/// force 1500/r_b(gear2) and stage 1, through the intermediate shaft, 1500·(19/71)/r_b(gear1)
+/// (r_b = m·z·cos α/2); each mesh's STE over its own hunting-tooth period, in files named
+/// after it; `--mesh stage2` writes only its files, with the same numbers.
+#[test]
+fn each_mesh_of_a_drivetrain_has_its_static_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let dt = energy_drivetrain("two-stage.toml", dir.path());
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "ste",
+            dt.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--samples",
+            "8",
+            "--no-plots",
+        ];
+        args.extend(extra);
+        let o = geardyn(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let all = dir.path().join("all");
+    run(&all, &[]);
+    let cos = 20f64.to_radians().cos();
+    let rb = |m: f64, z: f64| m * z * cos / 2.0;
+    let json = |path: std::path::PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    for (mesh, force, period) in [
+        ("stage1", 1500.0 * 19.0 / 71.0 / rb(3e-3, 67.0), 21 * 67),
+        ("stage2", 1500.0 / rb(4e-3, 71.0), 19 * 71),
+    ] {
+        let j = json(all.join(format!("ste.{mesh}.json")));
+        let f = j["force"].as_f64().unwrap();
+        assert!((f - force).abs() < 1e-9 * force, "{mesh}: {f} vs {force}");
+        assert_eq!(j["period_mesh_cycles"], period, "{mesh}");
+        assert_eq!(j["mesh"], mesh);
+        let rows = std::fs::read_to_string(all.join(format!("ste.{mesh}.csv")))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, 1 + period * 8, "{mesh}");
+    }
+    let one = dir.path().join("one");
+    run(&one, &["--mesh", "stage2"]);
+    let mut names: Vec<String> = std::fs::read_dir(&one)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n != ".geardyn-manifest.json")
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "ste.stage2.csv",
+            "ste.stage2.json",
+            "ste_spectrum.stage2.csv"
+        ]
+    );
+    for f in &names {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(all.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}

@@ -13,9 +13,16 @@
 //! * `ste.png` / `ste.svg` (not with `--no-plots`): the STE [µm] over the period against mesh
 //!   position over the period and over the first pinion revolution, above its spectrum [µm]
 //!   against mesh order with the mesh harmonics marked.
+//!
+//! A drivetrain-format case (docs/drivetrain.md): every external mesh `[meshes.NAME]` with
+//! `model = "energy"` (or the one `--mesh NAME` selects), under its force in the drivetrain's
+//! static state (the static load path of its motors and loads), over its own hunting-tooth
+//! period; the files are `ste.NAME.csv`, `ste_spectrum.NAME.csv`, `ste.NAME.json` and
+//! `ste.NAME.png` / `.svg` ("pinion" is the mesh's driver).
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
-use crate::analysis::ste::CaseSte;
+use crate::analysis::ste::{mesh_names, CaseSte, SteError};
+use crate::case::CaseFormat;
 use crate::output::plot::{Figure, Legend, Panels, Series};
 use crate::output::write_atomic;
 use std::path::PathBuf;
@@ -34,10 +41,14 @@ pub struct Args {
     /// Skip the figure (ste.svg, ste.png).
     #[arg(long)]
     no_plots: bool,
+    /// Only this mesh of a drivetrain-format case (`[meshes.NAME]`; default: every mesh with model = "energy").
+    #[arg(long, value_name = "NAME")]
+    mesh: Option<String>,
 }
 
-/// The STE of the case's mesh.
-fn compute(args: &Args) -> Result<CaseSte, CliError> {
+/// The STE of the case's mesh, or of each of its meshes with tooth pairs; whether the case is
+/// in the drivetrain format (its files are then named after the meshes).
+fn compute(args: &Args) -> Result<(Vec<CaseSte>, bool), CliError> {
     if !(8..=100_000).contains(&args.samples) {
         return Err(CliError::Flag {
             flag: "--samples",
@@ -46,39 +57,70 @@ fn compute(args: &Args) -> Result<CaseSte, CliError> {
         });
     }
     let file = args.case.case_file()?;
-    Ok(CaseSte::of(&file, args.samples, "geardyn ste")?)
+    if let Some(name) = &args.mesh {
+        let names = mesh_names(&file)?;
+        if !names.contains(name) {
+            return Err(CliError::Flag {
+                flag: "--mesh",
+                value: name.clone(),
+                reason: format!("not a mesh of the case; its meshes: {}", names.join(", ")),
+            });
+        }
+    }
+    let drivetrain = file.format() == CaseFormat::Drivetrain;
+    let all = CaseSte::per_mesh(&file, args.samples, "geardyn ste", args.mesh.as_deref()).map_err(
+        |e| match e {
+            SteError::Case(e) => CliError::Case(e),
+            SteError::Load(e) => CliError::Failed(e),
+        },
+    )?;
+    Ok((all, drivetrain))
 }
 
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
-    let c = compute(args)?;
+    let (all, drivetrain) = compute(args)?;
     let out = prepare_out(&args.out, "ste")?;
-    let files: [(&str, String); 3] = [
-        ("ste.csv", c.ste_csv()),
-        ("ste_spectrum.csv", c.spectrum_csv()),
-        ("ste.json", c.summary_json()),
-    ];
-    for (file, text) in &files {
-        let path = out.join(file);
-        write_atomic(&path, |w| w.write_all(text.as_bytes()))
-            .map_err(|e| CliError::write(&path, e))?;
-    }
-    if !args.no_plots {
-        figure(&c)
-            .save(&out.join("ste"))
-            .map_err(|e| CliError::Failed(format!("cannot draw the STE figure: {e}")))?;
+    for c in &all {
+        // ste.csv, …; ste.NAME.csv, … for the meshes of a drivetrain.
+        let tag = if drivetrain {
+            format!(".{}", c.mesh)
+        } else {
+            String::new()
+        };
+        let files = [
+            (format!("ste{tag}.csv"), c.ste_csv()),
+            (format!("ste_spectrum{tag}.csv"), c.spectrum_csv()),
+            (format!("ste{tag}.json"), c.summary_json()),
+        ];
+        for (file, text) in &files {
+            let path = out.join(file);
+            write_atomic(&path, |w| w.write_all(text.as_bytes()))
+                .map_err(|e| CliError::write(&path, e))?;
+        }
+        if !args.no_plots {
+            figure(c, drivetrain)
+                .save(&out.join(format!("ste{tag}")))
+                .map_err(|e| CliError::Failed(format!("cannot draw the STE figure: {e}")))?;
+        }
     }
     finish_out(out)?;
-    let ste = &c.ste;
-    let h = ste.mesh_harmonics(1);
-    report(format_args!(
-        "geardyn ste: {} — F = {:.6e} N over {} mesh cycles: STE p2p {:.6e} m, 1st mesh harmonic {:.6e} m → {}",
-        c.name,
-        ste.force,
-        ste.cycles,
-        ste.peak_to_peak(),
-        h[0],
-        args.out.display()
-    ));
+    for c in &all {
+        let ste = &c.ste;
+        let h = ste.mesh_harmonics(1);
+        let what = if drivetrain {
+            format!("{}, mesh {}", c.name, c.mesh)
+        } else {
+            c.name.clone()
+        };
+        report(format_args!(
+            "geardyn ste: {what} — F = {:.6e} N over {} mesh cycles: STE p2p {:.6e} m, 1st mesh harmonic {:.6e} m → {}",
+            ste.force,
+            ste.cycles,
+            ste.peak_to_peak(),
+            h[0],
+            args.out.display()
+        ));
+    }
     Ok(())
 }
 
@@ -86,7 +128,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
 const ORDERS: f64 = 6.5;
 
 /// The STE over the period and over the first pinion revolution above its spectrum, in µm.
-fn figure(c: &CaseSte) -> Panels {
+fn figure(c: &CaseSte, drivetrain: bool) -> Panels {
     let ste = &c.ste;
     let um = 1e6;
     let [z1, z2] = c.teeth;
@@ -97,10 +139,19 @@ fn figure(c: &CaseSte) -> Panels {
     // A flat STE (rigid, error-free teeth: zero) still gets a range.
     let span = (hi - lo).max(1e-3 * hi.abs()).max(1e-9);
     let period = ste.cycles as f64;
+    let label = if drivetrain {
+        format!("{}, mesh {}", c.name, c.mesh)
+    } else {
+        c.name.clone()
+    };
+    let title = format!(
+        "{label}: loaded static transmission error at F = {:.0} N (z = {z1}/{z2})",
+        ste.force
+    );
     let over = Figure::new(
         format!(
-            "{}: loaded STE at F = {:.0} N over the hunting-tooth period ({} mesh periods, z = {z1}/{z2})",
-            c.name, ste.force, ste.cycles
+            "over the hunting-tooth period ({} mesh periods)",
+            ste.cycles
         ),
         "mesh position u [mesh periods]",
         "STE [µm]",
@@ -112,7 +163,10 @@ fn figure(c: &CaseSte) -> Panels {
     .with_series(Series::line("STE", ste.mesh_position.clone(), y.clone()).color(0))
     .with_series(
         Series::line(
-            format!("mean {mean:.3} µm, peak-to-peak {:.3} µm", ste.peak_to_peak() * um),
+            format!(
+                "mean {mean:.3} µm, peak-to-peak {:.3} µm",
+                ste.peak_to_peak() * um
+            ),
             vec![0.0, period],
             vec![mean, mean],
         )
@@ -169,5 +223,7 @@ fn figure(c: &CaseSte) -> Panels {
         )
         .color(3),
     );
-    Panels::stacked(vec![over, zoom, spectrum]).with_size(1200, 1400)
+    Panels::stacked(vec![over, zoom, spectrum])
+        .with_title(title)
+        .with_size(1200, 1440)
 }

@@ -10,7 +10,8 @@
 //! period, rectangular window).
 
 use super::spectrum::{amplitude_spectrum, Spectrum, Window};
-use crate::case::{CaseError, CaseFile};
+use crate::case::{CaseError, CaseFile, CaseFormat};
+use crate::drivetrain::MeshKind;
 use crate::mesh::pairs::loaded_deflection;
 use crate::mesh::ToothPairs;
 use serde::Serialize;
@@ -100,6 +101,30 @@ impl LoadedSte {
     }
 }
 
+/// `KEY = "model"` where the STE needs the energy model's tooth pairs.
+fn not_energy(key: &str, model: &str, command: &str) -> CaseError {
+    CaseError::NotAllowed {
+        key: key.into(),
+        value: format!("\"{model}\""),
+        rule: format!(
+            "{command} needs the tooth pairs of the potential-energy model: {key} = \"energy\""
+        ),
+    }
+}
+
+/// The names of a case's meshes that `geardyn ste --mesh` can select: `mesh` for a pair-format
+/// case, the external `[meshes.NAME]` of a drivetrain.
+pub fn mesh_names(file: &CaseFile) -> Result<Vec<String>, CaseError> {
+    let case = file.resolve()?;
+    Ok(case
+        .drivetrain
+        .meshes
+        .iter()
+        .filter(|m| m.kind == MeshKind::External)
+        .map(|m| m.name.clone())
+        .collect())
+}
+
 /// The loaded STE of a pair-format case (`geardyn ste`, `geardyn.ste`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseSte {
@@ -107,8 +132,21 @@ pub struct CaseSte {
     pub ste: LoadedSte,
     /// The case name.
     pub name: String,
-    /// Teeth z1, z2.
+    /// The mesh's name (`mesh` in a pair-format case, `NAME` of `[meshes.NAME]`).
+    pub mesh: String,
+    /// Teeth z1, z2 (the mesh's driver, the "pinion", and its driven gear).
     pub teeth: [u32; 2],
+}
+
+/// Why a drivetrain mesh has no loaded STE.
+#[derive(Debug, thiserror::Error)]
+pub enum SteError {
+    /// A bad case or a mesh without tooth pairs (the key is named).
+    #[error(transparent)]
+    Case(#[from] CaseError),
+    /// The mesh's static load: no static state, or the mesh unloaded or on its back flank.
+    #[error("{0}")]
+    Load(String),
 }
 
 impl CaseSte {
@@ -121,13 +159,7 @@ impl CaseSte {
         plain.pair_for(command)?;
         if plain.energy.is_none() {
             let model = plain.pair.as_ref().map_or("?", |p| p.stiffness.name());
-            return Err(CaseError::NotAllowed {
-                key: "mesh.model".into(),
-                value: format!("\"{model}\""),
-                rule: format!(
-                    "{command} needs the tooth pairs of the potential-energy model: mesh.model = \"energy\""
-                ),
-            });
+            return Err(not_energy("mesh.model", model, command));
         }
         // The pairs of an error-free mesh too (the combined spring's STE is F/k(u)).
         let mut file = file.clone();
@@ -144,8 +176,90 @@ impl CaseSte {
         Ok(CaseSte {
             ste,
             name: case.name.clone(),
+            mesh: case.drivetrain.meshes[0].name.clone(),
             teeth,
         })
+    }
+
+    /// The STE of every mesh of `file` with tooth pairs, or of mesh `only`: a pair-format case
+    /// as [`CaseSte::of`]; in a drivetrain-format case each external mesh `[meshes.NAME]` with
+    /// `model = "energy"` (`tooth_pairs = true` is set on it) under its force in the
+    /// drivetrain's static state (its static load path: [`crate::simulation::Simulation::static_mesh_forces`];
+    /// T1/r_b1 for the pair a motor drives against a balanced load), over its own
+    /// hunting-tooth period. `only` must name a mesh of the case (the caller checks it:
+    /// [`mesh_names`]); it must then have the energy model.
+    pub fn per_mesh(
+        file: &CaseFile,
+        samples_per_cycle: usize,
+        command: &str,
+        only: Option<&str>,
+    ) -> Result<Vec<Self>, SteError> {
+        if file.format() == CaseFormat::Pair {
+            return Ok(vec![Self::of(file, samples_per_cycle, command)?]);
+        }
+        let plain = file.resolve()?;
+        let table = file.resolved_table()?;
+        let model_of = |name: &str| -> String {
+            let v = table
+                .get("meshes")
+                .and_then(|m| m.get(name))
+                .and_then(|m| m.get("model"));
+            v.and_then(|v| v.as_str()).unwrap_or("?").to_string()
+        };
+        let mut with_pairs = file.clone();
+        let mut chosen = Vec::new();
+        for (k, m) in plain.drivetrain.meshes.iter().enumerate() {
+            if m.kind != MeshKind::External || only.is_some_and(|o| o != m.name) {
+                continue;
+            }
+            let model = model_of(&m.name);
+            if model == "energy" {
+                with_pairs.set(&format!("meshes.{}.tooth_pairs=true", m.name))?;
+                chosen.push(k);
+            } else if only.is_some() {
+                return Err(
+                    not_energy(&format!("meshes.{}.model", m.name), &model, command).into(),
+                );
+            }
+        }
+        if chosen.is_empty() {
+            let first = plain
+                .drivetrain
+                .meshes
+                .iter()
+                .find(|m| m.kind == MeshKind::External)
+                .map_or("NAME".to_string(), |m| m.name.clone());
+            let model = model_of(&first);
+            return Err(not_energy(&format!("meshes.{first}.model"), &model, command).into());
+        }
+        let case = with_pairs.resolve()?;
+        let forces = case.simulation()?.static_mesh_forces();
+        let dt = &case.drivetrain;
+        chosen
+            .into_iter()
+            .map(|k| {
+                let m = &dt.meshes[k];
+                let force = forces[k];
+                if !(force.is_finite() && force > 0.0) {
+                    return Err(SteError::Load(format!(
+                        "{command}: mesh {:?} has no static drive-flank load (static mesh force {force:e} N): \
+                         the drivetrain needs a static state (its motors and loads) that presses the mesh's drive flanks",
+                        m.name
+                    )));
+                }
+                let pairs = m
+                    .pairs
+                    .clone()
+                    .expect("an energy mesh with tooth_pairs = true has its pairs");
+                let teeth = [dt.gears[m.driver].teeth, dt.gears[m.driven].teeth];
+                Ok(CaseSte {
+                    ste: LoadedSte::of(&pairs, force, hunting_period(teeth), samples_per_cycle),
+                    name: case.name.clone(),
+                    mesh: m.name.clone(),
+                    teeth,
+                })
+            })
+            .collect()
     }
 
     /// The pinion's turn from u = 0 at each sample [deg]: u·360°/z1.
@@ -192,6 +306,7 @@ impl CaseSte {
         let ste = &self.ste;
         let value = serde_json::json!({
             "case": self.name,
+            "mesh": self.mesh,
             "units": {"force": "N", "ste": "m", "mesh_harmonics": "m"},
             "force": ste.force,
             "period_mesh_cycles": ste.cycles,
