@@ -170,3 +170,93 @@ fn drivetrain_cases_with_runout_write_te_per_mesh() {
         sim.assembly.transmission_error(0, s.state)
     );
 }
+
+/// The half-clearance at centre distance a from the teeth's thicknesses, independently of the
+/// involute-function form the engine uses: on the operating pitch circles r_w = r_b/cos α_w
+/// (cos α_w = (r_b1 + r_b2)/a) a standard tooth (x = 0) is s_w = 2r_w·(π/(2z) + inv α − inv α_w)
+/// thick and the pitch is p_w = 2π·r_w1/z1, so the circular backlash is p_w − s_w1 − s_w2; the
+/// normal half-clearance is half of it times cos α_w.
+fn half_clearance_from_thickness(z: [f64; 2], m: f64, alpha: f64, a: f64) -> f64 {
+    let inv = |x: f64| x.tan() - x;
+    let rb = z.map(|z| 0.5 * m * z * alpha.cos());
+    let aw = ((rb[0] + rb[1]) / a).acos();
+    let rw = rb.map(|r| r / aw.cos());
+    let s =
+        [0, 1].map(|g| 2.0 * rw[g] * (std::f64::consts::PI / (2.0 * z[g]) + inv(alpha) - inv(aw)));
+    let pw = TAU * rw[0] / z[0];
+    0.5 * (pw - s[0] - s[1]) * aw.cos()
+}
+
+/// `mesh.centre_distance_variation`: far below every natural frequency the drive flank keeps
+/// its constant load, so δ − b(t) stays constant and the encoder TE of the run with the moving
+/// centre distance differs from the one without by b(t) − b0 alone. Over a gear revolution
+/// that swings between the clearance changes at a0 ± e2 computed from the tooth thicknesses.
+#[test]
+fn a_moving_centre_distance_opens_and_closes_the_backlash() {
+    let e2 = 40e-6;
+    let sets = |on: bool| {
+        case(&[
+            "load.input_speed_rpm=600",
+            "mesh.model=\"constant\"",
+            "simulation.transient=0.3",
+            "simulation.duration=0.25",
+            &format!("gear.runout={e2}"),
+            "gear.runout_phase_deg=20",
+            &format!("mesh.centre_distance_variation={on}"),
+        ])
+    };
+    let te = |c: &Case| {
+        let (sim, rec) = record(c);
+        rec.samples()
+            .map(|s| sim.assembly.transmission_error(0, s.state))
+            .collect::<Vec<f64>>()
+    };
+    let (on, off) = (te(&sets(true)), te(&sets(false)));
+    let diff: Vec<f64> = on.iter().zip(&off).map(|(a, b)| a - b).collect();
+    let (hi, lo) = (
+        diff.iter().cloned().fold(f64::MIN, f64::max),
+        diff.iter().cloned().fold(f64::MAX, f64::min),
+    );
+    let (z, m, alpha) = ([23.0, 47.0], 2.5e-3, 20f64.to_radians());
+    let a0 = 0.5 * m * (z[0] + z[1]);
+    let b = |a: f64| half_clearance_from_thickness(z, m, alpha, a);
+    let (want_hi, want_lo) = (b(a0 + e2) - b(a0), b(a0 - e2) - b(a0));
+    // ≈ ±e2·sin α = ±13.7 µm; the dynamic part was 2.5e-6 of it (2026-12-21).
+    assert!(b(a0).abs() < 1e-15, "the standard pair is tight: {}", b(a0));
+    for (got, want) in [(hi, want_hi), (lo, want_lo)] {
+        assert!(
+            (got - want).abs() < 1e-4 * want.abs(),
+            "extreme {got:e} m against {want:e} m"
+        );
+    }
+    assert!((want_hi - e2 * alpha.sin()).abs() < 0.01 * e2 * alpha.sin());
+}
+
+/// The moving centre distance is refused where it would jam the teeth or lose contact.
+#[test]
+fn a_centre_distance_variation_that_jams_or_parts_the_teeth_is_refused() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/paper.toml");
+    let err = |sets: &[&str]| {
+        let mut f = CaseFile::read(&path).unwrap();
+        for s in sets {
+            f.set(s).unwrap();
+        }
+        f.resolve().unwrap_err().to_string()
+    };
+    // 0.2 mm of runout takes 68 µm of clearance: more than b0 = 50 µm.
+    let jam = err(&["gear.runout=2e-4", "mesh.centre_distance_variation=true"]);
+    assert!(
+        jam.contains("mesh.backlash") && jam.contains("jam"),
+        "{jam}"
+    );
+    // 2 mm (with room in the backlash) pulls the centres apart until the contact ratio < 1.
+    let part = err(&[
+        "gear.runout=2e-3",
+        "mesh.backlash=2e-3",
+        "mesh.centre_distance_variation=true",
+    ]);
+    assert!(
+        part.contains("mesh.centre_distance_variation") && part.contains("contact ratio"),
+        "{part}"
+    );
+}

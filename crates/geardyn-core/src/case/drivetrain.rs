@@ -425,6 +425,14 @@ fn mesh(
         phase_offset: r.real_def(&s, "phase_offset")?,
         kind: MeshKind::External,
         pairs,
+        centre_distance_variation: false,
+    };
+    let runouts = [gears[a].runout, gears[b].runout];
+    let cdv =
+        super::pair::centre_distance_variation(r, &s, &mesh.geometry, mesh.law.backlash, runouts)?;
+    let mesh = Mesh {
+        centre_distance_variation: cdv,
+        ..mesh
     };
     Ok((mesh, em.map(|e| e.input)))
 }

@@ -112,6 +112,9 @@ fn finish(
     };
     let mut drivetrain = Drivetrain::from_pair(&pair);
     drivetrain.meshes[0].pairs = pairs;
+    let runouts = [pair.pinion.runout, pair.gear.runout];
+    drivetrain.meshes[0].centre_distance_variation =
+        centre_distance_variation(r, "mesh", &pair.geometry, pair.mesh.backlash, runouts)?;
     let simulation = resolve::settings(r, &drivetrain, pair.mesh_period(), initial_state)?;
     let start = match initial_state {
         InitialState::Static => StartKind::Static,
@@ -175,6 +178,59 @@ fn below_base_radius(
             sig(base_radius)
         ),
     ))
+}
+
+/// `section.centre_distance_variation` of a mesh with `geometry`, backlash `b0` and its gears'
+/// `runouts` [m], checked: over the centre distances a0 ± (e1 + e2) the runout can give, the
+/// backlash b(a) must stay ≥ 0 (else the teeth would jam) and the contact ratio > 1.
+pub(super) fn centre_distance_variation(
+    r: &mut Resolver<'_>,
+    section: &str,
+    geometry: &crate::geometry::PairGeometry,
+    b0: f64,
+    runouts: [f64; 2],
+) -> Result<bool, CaseError> {
+    let on = r.boolean(section, "centre_distance_variation")?;
+    let swing = runouts[0] + runouts[1];
+    if !on || swing == 0.0 {
+        return Ok(on);
+    }
+    let (p, g) = (&geometry.pinion, &geometry.gear);
+    let big_r = p.base + g.base;
+    let a0 = big_r / geometry.operating_pressure_angle.cos();
+    let inv = |a: f64| ((a * a - big_r * big_r).sqrt() / big_r) - (big_r / a).acos();
+    let closest = b0 + big_r * (inv(a0 - swing) - inv(a0));
+    let shown = |v: f64| format!("{} m", sig(v));
+    if !(closest >= 0.0) {
+        return Err(not_allowed(
+            section,
+            "backlash",
+            shown(b0),
+            format!(
+                "with {section}.centre_distance_variation = true the runouts (e1 + e2 = {}) bring the centres {} closer, where the backlash b(a) = b0 + (r_b1 + r_b2)·(inv α_w(a) − inv α_w0) = {} < 0 would jam the teeth: b0 must be ≥ {}",
+                shown(swing),
+                shown(swing),
+                shown(closest),
+                shown(b0 - closest)
+            ),
+        ));
+    }
+    let tip = |t: &crate::geometry::GearRadii| (t.tip * t.tip - t.base * t.base).sqrt();
+    let a = a0 + swing;
+    let eps = (tip(p) + tip(g) - (a * a - big_r * big_r).sqrt()) / geometry.base_pitch;
+    if !(eps > 1.0) {
+        return Err(not_allowed(
+            section,
+            "centre_distance_variation",
+            "true".into(),
+            format!(
+                "false for these runouts: at the centre distance a0 + e1 + e2 = {} the contact ratio is {:.4} ≤ 1 (the teeth would lose contact between pairs)",
+                shown(a),
+                eps
+            ),
+        ));
+    }
+    Ok(true)
 }
 
 /// A gear body (`[pinion]`, `[gear]`, `[gears.NAME]`), given its tooth count, module and base

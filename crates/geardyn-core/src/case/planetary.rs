@@ -169,6 +169,7 @@ fn one_set(
                     MeshKind::Ring { set: index }
                 },
                 pairs: None,
+                centre_distance_variation: false,
             });
         }
     }

@@ -888,6 +888,13 @@ const TOOTH_PAIRS: KeyDef = key(
     "whether each tooth pair in contact is its own spring with its own separation (the tooth-pair contact; on by itself when a gear has tip relief or pitch deviations) [-]",
 )
 .used(Use::Models(&["energy"]));
+const CENTRE_DISTANCE_VARIATION: KeyDef = key(
+    "centre_distance_variation",
+    "-",
+    Kind::Bool,
+    Default::Bool(false),
+    "whether the gears' runout moves the operating centre distance a(t) and with it the backlash b(a) = b0 + (r_b1 + r_b2)·(inv α_w(a) − inv α_w0), cos α_w = (r_b1 + r_b2)/a (the stiffness switches and the line of action stay; docs/model.md §3a) [-]",
+);
 const TABLE_FILE: KeyDef = key(
     "table_file",
     "-",
@@ -1245,6 +1252,7 @@ pub const KEYS: &[KeyDef] = &[
     FIT_HARMONICS.at("mesh"),
     FIT_MODEL.at("mesh"),
     TOOTH_PAIRS.at("mesh"),
+    CENTRE_DISTANCE_VARIATION.at("mesh"),
     TABLE_FILE.at("mesh"),
     TABLE_SWITCHES.at("mesh"),
     // [bearings]
@@ -1488,6 +1496,7 @@ pub const KEYS: &[KeyDef] = &[
     FIT_HARMONICS.at("meshes"),
     FIT_MODEL.at("meshes"),
     TOOTH_PAIRS.at("meshes"),
+    CENTRE_DISTANCE_VARIATION.at("meshes"),
     TABLE_FILE.at("meshes"),
     TABLE_SWITCHES.at("meshes"),
     // [motors.NAME]

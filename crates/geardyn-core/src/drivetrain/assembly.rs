@@ -246,6 +246,43 @@ pub(super) struct MeshElement {
 pub(super) struct MeshRunout {
     /// Driver (sign +1) and driven gear (sign −1).
     pub sides: [RunoutSide; 2],
+    /// The operating centre distance that the runout moves (`mesh.centre_distance_variation`),
+    /// `None`: the backlash stays b0.
+    pub centre: Option<CentreDistance>,
+}
+
+/// The centre distance a(t) = a0 + Σ_g (`cos`_g·cos φ_g + `sin`_g·sin φ_g) of a mesh with
+/// runout, φ_g the angles of [`MeshRunout::sides`]: the pitch centres' offsets projected on the
+/// centre line, Δa = ĉ·(e_b − e_a). The backlash follows it (docs/model.md, "Runout"):
+///
+/// ```text
+/// cos α_w(a) = (r_b1 + r_b2)/a,   b(a) = b0 + (r_b1 + r_b2)·(inv α_w(a) − inv α_w0),
+/// db/da = sin α_w(a)   (d inv α/dα = tan²α, dα/da = cot α/a)
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub(super) struct CentreDistance {
+    /// Per side: the coefficients of cos φ_g and sin φ_g [m].
+    pub sides: [[f64; 2]; 2],
+    /// a0 = (r_b1 + r_b2)/cos α_w0 [m].
+    pub a0: f64,
+    /// r_b1 + r_b2 [m].
+    pub base_sum: f64,
+    /// inv α_w0 [rad].
+    pub inv0: f64,
+}
+
+impl CentreDistance {
+    /// The half-clearance b − b0 [m] and its rate db/da·ȧ [m/s] at centre distance
+    /// a0 + `da` moving at `da_rate`.
+    #[inline]
+    pub fn clearance_change(&self, da: f64, da_rate: f64) -> (f64, f64) {
+        let a = self.a0 + da;
+        let r = self.base_sum;
+        let s = (a * a - r * r).sqrt();
+        // inv α = tan α − α with tan α = √(a² − R²)/R, α = acos(R/a).
+        let inv = s / r - (r / a).acos();
+        (r * (inv - self.inv0), s / a * da_rate)
+    }
 }
 
 /// One gear's part of [`MeshRunout`]: `cos`·cos φ + `sin`·sin φ [m].
@@ -605,7 +642,7 @@ impl Assembly {
                     return self.pair_mode(m, None, segment, t, y);
                 }
                 m.mode(
-                    Contact::of(self.deflection_at(m, t, y), m.law.backlash),
+                    Contact::of(self.deflection_at(m, t, y), self.clearance(m, t)[0]),
                     segment,
                 )
             })
@@ -892,16 +929,8 @@ fn mesh_element(
     time_speed: f64,
     runouts: [(f64, f64); 2],
 ) -> MeshElement {
-    let alpha = m.geometry.operating_pressure_angle;
-    let (sa, ca) = alpha.sin_cos();
-    let (sg, cg) = m.centre_line.sin_cos();
-    let s = driver_sense as f64;
-    // n = sin α·e + cos α·s_a·(−sin γ, cos γ), e = (cos γ, sin γ); for a ring–planet mesh
-    // n_r = −sin α·e + cos α·s_a·(−sin γ, cos γ) (super::planetary).
-    let (nx, ny) = match m.kind {
-        MeshKind::Ring { .. } => super::planetary::ring_line(m.centre_line, alpha, s),
-        _ => (sa * cg + ca * s * -sg, sa * sg + ca * s * cg),
-    };
+    let runout = mesh_runout(m, [a, b], driver_sense, runouts);
+    let (nx, ny) = line_of_action(m, driver_sense);
     // The driven gear's angle enters δ with −R_b (external) or +R_b (internal mesh).
     let driven_sign = if matches!(m.kind, MeshKind::Ring { .. }) {
         -1.0
@@ -916,18 +945,6 @@ fn mesh_element(
     let (ib, mut cb) = side(b, -1.0, m.geometry.gear.base);
     cb[2] *= driven_sign;
     let cat = |p: [usize; 3], q: [usize; 3]| [p[0], p[1], p[2], q[0], q[1], q[2]];
-    let runout = runouts.iter().any(|&(e, _)| e != 0.0).then(|| MeshRunout {
-        sides: [(a, 1.0, runouts[0]), (b, -1.0, runouts[1])].map(|(body, sign, (e, phase))| {
-            // n·e·(cos φ, s·sin φ), the pitch centre turning with the body in its own sense.
-            RunoutSide {
-                cos: sign * e * nx,
-                sin: sign * e * ny * body.sense as f64,
-                speed: body.speed,
-                ratio: body.ratio,
-                phase,
-            }
-        }),
-    });
     let levels = match &m.stiffness {
         StiffnessModel::Rectangular { single, double, .. } => [*double, *single],
         StiffnessModel::Constant { stiffness } => [*stiffness, *stiffness],
@@ -953,5 +970,63 @@ fn mesh_element(
         damping_levels: levels.map(|k| (k, m.law.damping(k))),
         runout,
         pairs: m.pairs.clone(),
+    }
+}
+
+/// The runout of mesh `m` between bodies `ab` (`None` when neither gear has runout): the
+/// kinematic error's terms along the line of action n and, with
+/// `mesh.centre_distance_variation`, the centre distance's along the centre line ĉ.
+fn mesh_runout(
+    m: &super::model::Mesh,
+    ab: [&Body; 2],
+    driver_sense: i8,
+    runouts: [(f64, f64); 2],
+) -> Option<MeshRunout> {
+    if runouts.iter().all(|&(e, _)| e == 0.0) {
+        return None;
+    }
+    let n = line_of_action(m, driver_sense);
+    let (sg, cg) = m.centre_line.sin_cos();
+    let sides = [0, 1].map(|g| {
+        let (body, (e, phase)) = (ab[g], runouts[g]);
+        let sign = [1.0, -1.0][g];
+        // n·e·(cos φ, s·sin φ), the pitch centre turning with the body in its own sense.
+        RunoutSide {
+            cos: sign * e * n.0,
+            sin: sign * e * n.1 * body.sense as f64,
+            speed: body.speed,
+            ratio: body.ratio,
+            phase,
+        }
+    });
+    let centre = m.centre_distance_variation.then(|| {
+        let g = &m.geometry;
+        let base_sum = g.pinion.base + g.gear.base;
+        let alpha = g.operating_pressure_angle;
+        CentreDistance {
+            // −ĉ·e_a on the driver, +ĉ·e_b on the driven gear.
+            sides: [0, 1].map(|k| {
+                let (e, s) = (-[1.0, -1.0][k] * runouts[k].0, ab[k].sense as f64);
+                [e * cg, e * sg * s]
+            }),
+            a0: base_sum / alpha.cos(),
+            base_sum,
+            inv0: alpha.tan() - alpha,
+        }
+    });
+    Some(MeshRunout { sides, centre })
+}
+
+/// The unit vector n of mesh `m`'s line of action (see [`mesh_element`]).
+fn line_of_action(m: &super::model::Mesh, driver_sense: i8) -> (f64, f64) {
+    let alpha = m.geometry.operating_pressure_angle;
+    let (sa, ca) = alpha.sin_cos();
+    let (sg, cg) = m.centre_line.sin_cos();
+    let s = driver_sense as f64;
+    // n = sin α·e + cos α·s_a·(−sin γ, cos γ), e = (cos γ, sin γ); for a ring–planet mesh
+    // n_r = −sin α·e + cos α·s_a·(−sin γ, cos γ) (super::planetary).
+    match m.kind {
+        MeshKind::Ring { .. } => super::planetary::ring_line(m.centre_line, alpha, s),
+        _ => (sa * cg + ca * s * -sg, sa * sg + ca * s * cg),
     }
 }

@@ -52,7 +52,11 @@ impl Assembly {
             let k = m
                 .stiffness
                 .stiffness_in(self.mesh_position(m, t, y), &mode.segment);
-            energy += m.law.elastic_energy(self.deflection_at(m, t, y), k);
+            let law = crate::mesh::MeshForceLaw {
+                backlash: self.clearance(m, t)[0],
+                ..m.law
+            };
+            energy += law.elastic_energy(self.deflection_at(m, t, y), k);
         }
         energy
     }

@@ -92,6 +92,7 @@ impl Drivetrain {
                 phase_offset: 0.0,
                 kind: MeshKind::External,
                 pairs: None,
+                centre_distance_variation: false,
             }],
             motors: vec![Motor {
                 name: "motor".into(),

@@ -107,6 +107,9 @@ pub struct Mesh {
     /// deviations; [`crate::mesh::pairs`]); `None`: one combined spring.
     #[serde(skip)]
     pub pairs: Option<std::sync::Arc<crate::mesh::ToothPairs>>,
+    /// Whether the gears' runout moves the operating centre distance, and with it the
+    /// backlash (`centre_distance_variation`; docs/model.md, "Runout").
+    pub centre_distance_variation: bool,
 }
 
 /// Where a mesh is.

@@ -82,10 +82,16 @@ impl Assembly {
     /// The gaps [drive, back] [m] of slot `slot`'s pair at mesh position `u`, deflection `dte`:
     /// δ − b0 − e and −δ − b0 − e', positive while its flanks touch.
     #[inline(always)]
-    fn pair_gaps(m: &MeshElement, segment: &Segment, slot: usize, u: f64, dte: f64) -> [f64; 2] {
+    fn pair_gaps(
+        m: &MeshElement,
+        segment: &Segment,
+        slot: usize,
+        u: f64,
+        dte: f64,
+        b0: f64,
+    ) -> [f64; 2] {
         let p = pairs_of(m);
         let [ed, eb] = p.separation(p.pair_index(slot, segment), u);
-        let b0 = m.law.backlash;
         [dte - b0 - ed, -dte - b0 - eb]
     }
 
@@ -101,6 +107,7 @@ impl Assembly {
     ) -> MeshMode {
         let p = pairs_of(m);
         let (dte, u) = (self.deflection_at(m, t, y), self.mesh_position(m, t, y));
+        let b = self.clearance(m, t)[0];
         let mut bits = PairBits::default();
         for slot in (0..2).filter(|&s| p.in_path(s, &segment)) {
             bits.in_path |= 1 << slot;
@@ -111,8 +118,8 @@ impl Assembly {
                     .find(|&k| p.pair_index(k, &o.segment) == n)
                     .map(|k| [false, true].map(|back| o.pairs.touches(k, back)))
             });
-            let touch =
-                kept.unwrap_or_else(|| Self::pair_gaps(m, &segment, slot, u, dte).map(|g| g > 0.0));
+            let touch = kept
+                .unwrap_or_else(|| Self::pair_gaps(m, &segment, slot, u, dte, b).map(|g| g > 0.0));
             for (back, on) in [false, true].into_iter().zip(touch) {
                 if on {
                     bits.flip(slot, back);
@@ -154,8 +161,8 @@ impl Assembly {
         let p = pairs_of(m);
         let (dte, rate) = self.deflection::<true>(m, t, y, rates);
         let u = self.mesh_position(m, t, y);
-        let b0 = m.law.backlash;
-        let (mut force, mut touching, mut path) = (0.0, 0.0, 0.0);
+        let [b0, b_rate] = self.clearance(m, t);
+        let (mut force, mut touching, mut path, mut back_touching) = (0.0, 0.0, 0.0, false);
         for slot in mode.pairs.slots() {
             let k = p.stiffness_in(slot, u, &mode.segment);
             path += k;
@@ -173,9 +180,16 @@ impl Assembly {
                 k * (dte + b0 + eb)
             };
             touching += k;
+            back_touching |= back;
         }
         if touching > 0.0 {
-            force += m.law.damping(touching) * rate;
+            // The flanks' approach rate δ̇ ∓ ḃ (ḃ = 0 unless the runout moves the centres).
+            let approach = if back_touching {
+                rate + b_rate
+            } else {
+                rate - b_rate
+            };
+            force += m.law.damping(touching) * approach;
         }
         (force, path)
     }
@@ -192,8 +206,9 @@ impl Assembly {
         mut n: usize,
     ) -> usize {
         let (dte, u) = (self.deflection_at(m, t, y), self.mesh_position(m, t, y));
+        let b = self.clearance(m, t)[0];
         for slot in mode.pairs.slots() {
-            let gaps = Self::pair_gaps(m, &mode.segment, slot, u, dte);
+            let gaps = Self::pair_gaps(m, &mode.segment, slot, u, dte, b);
             for (back, g) in [false, true].into_iter().zip(gaps) {
                 out[n] = if mode.pairs.touches(slot, back) {
                     g
@@ -219,12 +234,12 @@ impl Assembly {
         y: &[f64],
     ) -> MeshMode {
         let (dte, u) = (self.deflection_at(m, t, y), self.mesh_position(m, t, y));
-        let flank = back as usize;
-        let g = Self::pair_gaps(m, &mode.segment, slot, u, dte)[flank];
+        let (flank, b) = (back as usize, self.clearance(m, t)[0]);
+        let g = Self::pair_gaps(m, &mode.segment, slot, u, dte, b)[flank];
         let mut next = *mode;
         next.pairs.flip(slot, back);
         for other in mode.pairs.slots().filter(|&s| s != slot) {
-            let same = Self::pair_gaps(m, &mode.segment, other, u, dte)[flank];
+            let same = Self::pair_gaps(m, &mode.segment, other, u, dte, b)[flank];
             if same.to_bits() == g.to_bits()
                 && mode.pairs.touches(other, back) == mode.pairs.touches(slot, back)
             {
@@ -239,11 +254,12 @@ impl Assembly {
     pub(super) fn pair_energy(&self, m: &MeshElement, mode: &MeshMode, t: f64, y: &[f64]) -> f64 {
         let p = pairs_of(m);
         let (dte, u) = (self.deflection_at(m, t, y), self.mesh_position(m, t, y));
+        let b = self.clearance(m, t)[0];
         mode.pairs
             .slots()
             .map(|slot| {
                 let k = p.stiffness_in(slot, u, &mode.segment);
-                let gaps = Self::pair_gaps(m, &mode.segment, slot, u, dte);
+                let gaps = Self::pair_gaps(m, &mode.segment, slot, u, dte, b);
                 gaps.iter()
                     .map(|g| 0.5 * k * g.max(0.0).powi(2))
                     .sum::<f64>()

@@ -162,6 +162,23 @@ impl MeshElement {
         k * (dte - b0) + c * dte_rate
     }
 
+    /// [`Self::contact_force`] with the half-clearance `b` [m] and its rate `b_rate` [m/s] of a
+    /// centre distance that the runout moves: k_m·(δ ∓ b) + c_m·(δ̇ ∓ ḃ), the damping on the
+    /// flanks' approach rate.
+    #[inline(always)]
+    fn contact_force_with(
+        &self,
+        contact: Contact,
+        dte: [f64; 2],
+        k: f64,
+        c: f64,
+        b: [f64; 2],
+    ) -> f64 {
+        debug_assert!(contact != Contact::Separated);
+        let s = if contact == Contact::Drive { 1.0 } else { -1.0 };
+        k * (dte[0] - s * b[0]) + c * (dte[1] - s * b[1])
+    }
+
     /// The mode of this mesh with contact `contact` in segment `segment`.
     #[inline]
     pub(super) fn mode(&self, contact: Contact, segment: Segment) -> MeshMode {
@@ -238,19 +255,51 @@ impl Assembly {
     fn runout_error(&self, r: &super::assembly::MeshRunout, t: f64) -> (f64, f64) {
         let (mut e, mut rate) = (0.0, 0.0);
         for s in &r.sides {
-            let (angle, speed) = if self.ramped {
-                (
-                    s.ratio * self.reference.angle(t),
-                    s.ratio * self.reference.speed_at(t),
-                )
-            } else {
-                (s.speed * t, s.speed)
-            };
-            let (sn, cs) = (angle + s.phase).sin_cos();
+            let (sn, cs, speed) = self.runout_angle(s, t);
             e += s.cos * cs + s.sin * sn;
             rate += (s.sin * cs - s.cos * sn) * speed;
         }
         (e, rate)
+    }
+
+    /// sin φ_g, cos φ_g and φ̇_g of one side of a mesh's runout at `t`.
+    #[inline(always)]
+    fn runout_angle(&self, s: &super::assembly::RunoutSide, t: f64) -> (f64, f64, f64) {
+        let (angle, speed) = if self.ramped {
+            (
+                s.ratio * self.reference.angle(t),
+                s.ratio * self.reference.speed_at(t),
+            )
+        } else {
+            (s.speed * t, s.speed)
+        };
+        let (sn, cs) = (angle + s.phase).sin_cos();
+        (sn, cs, speed)
+    }
+
+    /// The backlash half-clearance b(t) [m] of mesh `m` and its rate [m/s]: b0 and 0 unless
+    /// the runout moves the centre distance (`centre_distance_variation`,
+    /// [`super::assembly::CentreDistance`]).
+    #[inline(always)]
+    pub(super) fn clearance(&self, m: &MeshElement, t: f64) -> [f64; 2] {
+        match &m.runout {
+            Some(r) if r.centre.is_some() => self.moved_clearance(r, m.law.backlash, t),
+            _ => [m.law.backlash, 0.0],
+        }
+    }
+
+    /// b(a(t)) and its rate for a mesh whose runout moves the centre distance.
+    #[inline(never)]
+    fn moved_clearance(&self, r: &super::assembly::MeshRunout, b0: f64, t: f64) -> [f64; 2] {
+        let c = r.centre.as_ref().expect("a moving centre distance");
+        let (mut da, mut rate) = (0.0, 0.0);
+        for (s, [kc, ks]) in r.sides.iter().zip(c.sides) {
+            let (sn, cs, speed) = self.runout_angle(s, t);
+            da += kc * cs + ks * sn;
+            rate += (ks * cs - kc * sn) * speed;
+        }
+        let (db, db_rate) = c.clearance_change(da, rate);
+        [b0 + db, db_rate]
     }
 
     #[inline(always)]
@@ -271,7 +320,10 @@ impl Assembly {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let force = match mode.contact {
             Contact::Separated => 0.0,
-            contact => m.contact_force(contact, dte, dte_rate, stiffness, damping),
+            contact => {
+                let b = self.clearance(m, t);
+                m.contact_force_with(contact, [dte, dte_rate], stiffness, damping, b)
+            }
         };
         MeshState {
             dte,
@@ -317,6 +369,10 @@ impl Assembly {
     ) -> f64 {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let (dte, dte_rate) = self.deflection::<RUNOUT>(m, t, y, rates);
+        if RUNOUT && m.runout.is_some() {
+            let b = self.clearance(m, t);
+            return m.contact_force_with(mode.contact, [dte, dte_rate], stiffness, damping, b);
+        }
         m.contact_force(mode.contact, dte, dte_rate, stiffness, damping)
     }
 
@@ -761,7 +817,11 @@ impl Assembly {
             } else {
                 m.dte(y)
             };
-            let b0 = m.law.backlash;
+            let b0 = if M == DYNAMIC {
+                self.clearance(m, t)[0]
+            } else {
+                m.law.backlash
+            };
             if M == DYNAMIC && m.pairs.is_some() {
                 n = self.write_pair_guards(m, mode, t, y, out, n);
             } else {
