@@ -54,11 +54,11 @@
 //! `parquet_tables.rs` and `docs/parquet.md`.
 
 #[cfg(feature = "parquet")]
-mod parquet_tables;
+pub(crate) mod parquet_tables;
 pub mod per_mesh;
 pub mod single;
 pub mod steady;
-mod table;
+pub(crate) mod table;
 
 #[cfg(test)]
 mod tests;

@@ -1,5 +1,6 @@
 //! `points.parquet` and `poincare.parquet` (cargo feature `parquet`): the sweep's CSV tables as
-//! typed columns, for pandas, polars and DuckDB.
+//! typed columns, for pandas, polars and DuckDB — and the writer the dataset's `index.parquet`
+//! and `signals.parquet` share ([`write_cells`], [`write_lists`], docs/dataset.md).
 //!
 //! Each file is made from exactly the rows of its CSV, parsed back, so the two always agree:
 //! same columns in the same order, same rows in the same order (by `point`). Types:
@@ -14,29 +15,19 @@
 //! leading columns are REQUIRED. One row group, Snappy compression; the file is built in memory
 //! and written atomically, like the CSVs.
 
-use super::table::{split_csv, STATS};
-use crate::output::write_bytes_atomic;
+pub(crate) use super::table::Kind;
+use super::table::{split_csv, TableColumn, STATS};
+use crate::output::{write_bytes_atomic, AtomicFile};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
-use parquet::file::properties::WriterProperties;
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, FloatType, Int64Type};
+use parquet::file::properties::{WriterProperties, WriterPropertiesPtr};
 use parquet::file::writer::SerializedFileWriter;
-use parquet::schema::types::Type;
-use std::io;
+use parquet::schema::types::{Type, TypePtr};
+use std::io::{self, Write};
 use std::path::Path;
 use std::sync::Arc;
 
-/// Parquet type of a column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Kind {
-    /// INT64.
-    Int,
-    /// DOUBLE.
-    Float,
-    /// BYTE_ARRAY annotated as a UTF8 string.
-    Text,
-}
-
-/// Type of the column `name` and whether it is nullable.
+/// Type of the sweep column `name` and whether it is nullable.
 pub(super) fn kind(name: &str) -> (Kind, bool) {
     let nullable = STATS.contains(&name);
     let kind = match name {
@@ -64,25 +55,75 @@ fn invalid(msg: String) -> io::Error {
     io::Error::new(io::ErrorKind::InvalidData, msg)
 }
 
+/// The schema field of a flat column.
+fn primitive(c: &TableColumn) -> parquet::errors::Result<TypePtr> {
+    let physical = match c.kind {
+        Kind::Int => Physical::INT64,
+        Kind::Float => Physical::DOUBLE,
+        Kind::Text => Physical::BYTE_ARRAY,
+    };
+    let t = Type::primitive_type_builder(&c.name, physical)
+        .with_repetition(if c.nullable {
+            Repetition::OPTIONAL
+        } else {
+            Repetition::REQUIRED
+        })
+        .with_logical_type((c.kind == Kind::Text).then_some(LogicalType::String))
+        .build()?;
+    Ok(Arc::new(t))
+}
+
+/// The schema of `fields`.
+fn schema(fields: Vec<TypePtr>) -> io::Result<TypePtr> {
+    let t = Type::group_type_builder("schema")
+        .with_fields(fields)
+        .build()
+        .map_err(io::Error::other)?;
+    Ok(Arc::new(t))
+}
+
+/// Snappy, as every geardyn Parquet file.
+fn properties() -> parquet::file::properties::WriterPropertiesBuilder {
+    WriterProperties::builder().set_compression(Compression::SNAPPY)
+}
+
 /// Parquet file of the CSV `rows` (without header) with columns `names`, in memory.
 pub(super) fn encode<'a>(
     names: &[String],
     rows: impl Iterator<Item = &'a str>,
 ) -> io::Result<Vec<u8>> {
-    let kinds: Vec<(Kind, bool)> = names.iter().map(|n| kind(n)).collect();
-    let mut columns: Vec<Column> = kinds
+    let columns: Vec<TableColumn> = names
         .iter()
-        .map(|&(k, nullable)| Column {
-            values: match k {
+        .map(|n| {
+            let (kind, nullable) = kind(n);
+            TableColumn {
+                name: n.clone(),
+                kind,
+                nullable,
+            }
+        })
+        .collect();
+    encode_cells(&columns, rows.map(split_csv))
+}
+
+/// Parquet file of a table with `columns` and the rows of cells `rows` (unquoted CSV cells: an
+/// empty cell of a nullable column is null), in memory.
+pub(crate) fn encode_cells(
+    names: &[TableColumn],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> io::Result<Vec<u8>> {
+    let mut columns: Vec<Column> = names
+        .iter()
+        .map(|c| Column {
+            values: match c.kind {
                 Kind::Int => Values::Int(Vec::new()),
                 Kind::Float => Values::Float(Vec::new()),
                 Kind::Text => Values::Text(Vec::new()),
             },
-            defs: nullable.then(Vec::new),
+            defs: c.nullable.then(Vec::new),
         })
         .collect();
-    for (r, row) in rows.enumerate() {
-        let cells = split_csv(row);
+    for (r, cells) in rows.enumerate() {
         if cells.len() != names.len() {
             return Err(invalid(format!(
                 "row {r} has {} fields, the header {}",
@@ -90,7 +131,8 @@ pub(super) fn encode<'a>(
                 names.len()
             )));
         }
-        for ((cell, col), name) in cells.iter().zip(&mut columns).zip(names) {
+        for ((cell, col), c) in cells.iter().zip(&mut columns).zip(names) {
+            let name = &c.name;
             if let Some(defs) = &mut col.defs {
                 defs.push(i16::from(!cell.is_empty()));
                 if cell.is_empty() {
@@ -113,36 +155,15 @@ pub(super) fn encode<'a>(
 
     let fields = names
         .iter()
-        .zip(&kinds)
-        .map(|(name, &(k, nullable))| {
-            let physical = match k {
-                Kind::Int => Physical::INT64,
-                Kind::Float => Physical::DOUBLE,
-                Kind::Text => Physical::BYTE_ARRAY,
-            };
-            let t = Type::primitive_type_builder(name, physical)
-                .with_repetition(if nullable {
-                    Repetition::OPTIONAL
-                } else {
-                    Repetition::REQUIRED
-                })
-                .with_logical_type((k == Kind::Text).then_some(LogicalType::String))
-                .build()?;
-            Ok(Arc::new(t))
-        })
+        .map(primitive)
         .collect::<parquet::errors::Result<Vec<_>>>()
         .map_err(io::Error::other)?;
-    let schema = Type::group_type_builder("schema")
-        .with_fields(fields)
-        .build()
-        .map_err(io::Error::other)?;
-    let props = WriterProperties::builder()
-        .set_compression(Compression::SNAPPY)
-        .build();
+    let schema = schema(fields)?;
+    let props = Arc::new(properties().build());
 
     let mut buf = Vec::new();
     let write = |buf: &mut Vec<u8>| -> parquet::errors::Result<()> {
-        let mut w = SerializedFileWriter::new(buf, Arc::new(schema), Arc::new(props))?;
+        let mut w = SerializedFileWriter::new(buf, schema, props)?;
         let mut group = w.next_row_group()?;
         for col in &columns {
             let mut cw = group
@@ -171,6 +192,156 @@ pub(super) fn write<'a>(
     rows: impl Iterator<Item = &'a str>,
 ) -> io::Result<()> {
     write_bytes_atomic(path, &encode(names, rows)?)
+}
+
+/// Writes the Parquet file of the table `columns`, `rows` (see [`encode_cells`]) to `path`,
+/// atomically.
+pub(crate) fn write_cells(
+    path: &Path,
+    columns: &[TableColumn],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> io::Result<()> {
+    write_bytes_atomic(path, &encode_cells(columns, rows)?)
+}
+
+/// A row of a table of lists: its key and, per list column, its values (`None`: null).
+pub(crate) type ListRow = (i64, Vec<Option<Vec<f32>>>);
+
+/// The rows of a row group of lists being gathered: the keys and, per list column, the values
+/// with their definition and repetition levels.
+struct ListGroup {
+    keys: Vec<i64>,
+    values: Vec<Vec<f32>>,
+    defs: Vec<Vec<i16>>,
+    reps: Vec<Vec<i16>>,
+    count: usize,
+}
+
+impl ListGroup {
+    fn new(lists: usize) -> Self {
+        ListGroup {
+            keys: Vec::new(),
+            values: vec![Vec::new(); lists],
+            defs: vec![Vec::new(); lists],
+            reps: vec![Vec::new(); lists],
+            count: 0,
+        }
+    }
+
+    /// Adds a row: a null list is definition level 0, an empty one 1, each value 2; the first
+    /// value of a row has repetition level 0, the others 1.
+    fn push(&mut self, (key, lists): ListRow) -> io::Result<()> {
+        if lists.len() != self.values.len() {
+            return Err(invalid(format!(
+                "row {key} has {} lists, the schema {}",
+                lists.len(),
+                self.values.len()
+            )));
+        }
+        self.keys.push(key);
+        for (c, list) in lists.into_iter().enumerate() {
+            match list {
+                None => {
+                    self.defs[c].push(0);
+                    self.reps[c].push(0);
+                }
+                Some(v) if v.is_empty() => {
+                    self.defs[c].push(1);
+                    self.reps[c].push(0);
+                }
+                Some(v) => {
+                    self.defs[c].extend(std::iter::repeat_n(2, v.len()));
+                    self.reps[c].push(0);
+                    self.reps[c].extend(std::iter::repeat_n(1, v.len() - 1));
+                    self.count += v.len();
+                    self.values[c].extend(v);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the gathered rows as one row group and starts the next.
+    fn flush<W: Write + Send>(
+        &mut self,
+        w: &mut SerializedFileWriter<W>,
+    ) -> parquet::errors::Result<()> {
+        let mut group = w.next_row_group()?;
+        let mut cw = group.next_column()?.expect("the key column");
+        cw.typed::<Int64Type>()
+            .write_batch(&self.keys, None, None)?;
+        cw.close()?;
+        for c in 0..self.values.len() {
+            let mut cw = group.next_column()?.expect("one column per list");
+            (cw.typed::<FloatType>()).write_batch(
+                &self.values[c],
+                Some(&self.defs[c]),
+                Some(&self.reps[c]),
+            )?;
+            cw.close()?;
+        }
+        group.close()?;
+        *self = ListGroup::new(self.values.len());
+        Ok(())
+    }
+}
+
+/// The schema field of a nullable list of FLOAT named `name`: the three-level LIST of the
+/// Parquet format (`optional group name (LIST) { repeated group list { required float
+/// element; } }`), which pyarrow, polars and DuckDB read as a list of float32.
+fn float_list(name: &str) -> parquet::errors::Result<TypePtr> {
+    let element = Type::primitive_type_builder("element", Physical::FLOAT)
+        .with_repetition(Repetition::REQUIRED)
+        .build()?;
+    let list = Type::group_type_builder("list")
+        .with_repetition(Repetition::REPEATED)
+        .with_fields(vec![Arc::new(element)])
+        .build()?;
+    let t = Type::group_type_builder(name)
+        .with_repetition(Repetition::OPTIONAL)
+        .with_logical_type(Some(LogicalType::List))
+        .with_fields(vec![Arc::new(list)])
+        .build()?;
+    Ok(Arc::new(t))
+}
+
+/// Writes to `path`, atomically, a Parquet file of an INT64 column `key` and one nullable
+/// list-of-FLOAT column per name of `lists`, one row per item of `rows`, in order. The rows are
+/// streamed: a row group holds the rows up to the first at which it reaches `group_values`
+/// values, so memory holds one row group; the groups depend only on the rows. Dictionary
+/// encoding is off (float32 samples seldom repeat).
+pub(crate) fn write_lists(
+    path: &Path,
+    key: &str,
+    lists: &[String],
+    rows: impl Iterator<Item = io::Result<ListRow>>,
+    group_values: usize,
+) -> io::Result<()> {
+    let mut fields = vec![primitive(&TableColumn::required(key, Kind::Int))];
+    fields.extend(lists.iter().map(|n| float_list(n)));
+    let fields = (fields.into_iter())
+        .collect::<parquet::errors::Result<Vec<_>>>()
+        .map_err(io::Error::other)?;
+    let props: WriterPropertiesPtr = Arc::new(properties().set_dictionary_enabled(false).build());
+    let file = AtomicFile::create(path)?;
+    {
+        let buf = io::BufWriter::with_capacity(1 << 16, file.file());
+        let mut w =
+            SerializedFileWriter::new(buf, schema(fields)?, props).map_err(io::Error::other)?;
+        let mut group = ListGroup::new(lists.len());
+        for row in rows {
+            group.push(row?)?;
+            if group.count >= group_values {
+                group.flush(&mut w).map_err(io::Error::other)?;
+            }
+        }
+        if !group.keys.is_empty() {
+            group.flush(&mut w).map_err(io::Error::other)?;
+        }
+        let mut buf = w.into_inner().map_err(io::Error::other)?;
+        buf.flush()?;
+    }
+    file.commit()
 }
 
 #[cfg(test)]
@@ -360,5 +531,82 @@ mod tests {
             );
         }
         assert_matches_csv(merged.path(), "points");
+    }
+
+    /// `write_lists`: null, empty and full lists read back as written, the row groups closing
+    /// at the row that reaches `group_values`, the bytes the same every time.
+    #[test]
+    fn list_tables_hold_null_empty_and_full_lists_in_row_groups_of_the_given_size() {
+        use parquet::record::List;
+        let rows: Vec<super::ListRow> = vec![
+            (0, vec![Some(vec![1.0, -0.0]), None]),
+            (1, vec![None, Some(vec![])]),
+            (
+                2,
+                vec![
+                    Some(vec![f32::NAN, f32::MIN_POSITIVE, 3.5]),
+                    Some(vec![7.0]),
+                ],
+            ),
+            (5, vec![Some(vec![]), Some(vec![f32::INFINITY])]),
+            (9, vec![Some(vec![2.0]), None]),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let lists = ["a".to_string(), "b.c".to_string()];
+        let path = dir.path().join("lists.parquet");
+        let write = || {
+            let it = rows.iter().cloned().map(Ok);
+            super::write_lists(&path, "record", &lists, it, 4).unwrap();
+            std::fs::read(&path).unwrap()
+        };
+        let bytes = write();
+        assert_eq!(write(), bytes);
+        let reader = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
+        // 2 values, then 2 + 1 + 3 ≥ 4 (rows 0–2); then 1 (row 5) and 1 (row 9) at the end.
+        let groups: Vec<i64> = (reader.metadata().row_groups().iter())
+            .map(|g| g.num_rows())
+            .collect();
+        assert_eq!(groups, [3, 2]);
+        let bits = |l: &List| -> Vec<u32> {
+            (l.elements().iter())
+                .map(|f| match f {
+                    Field::Float(x) => x.to_bits(),
+                    f => panic!("{f:?}"),
+                })
+                .collect()
+        };
+        let read: Vec<super::ListRow> = (reader.get_row_iter(None).unwrap())
+            .map(|r| {
+                let fields: Vec<Field> = r
+                    .unwrap()
+                    .get_column_iter()
+                    .map(|(_, f)| f.clone())
+                    .collect();
+                let Field::Long(k) = fields[0] else {
+                    panic!("{:?}", fields[0])
+                };
+                let lists = (fields[1..].iter())
+                    .map(|f| match f {
+                        Field::Null => None,
+                        Field::ListInternal(l) => {
+                            Some(bits(l).into_iter().map(f32::from_bits).collect())
+                        }
+                        f => panic!("{f:?}"),
+                    })
+                    .collect();
+                (k, lists)
+            })
+            .collect();
+        let as_bits = |rows: &[super::ListRow]| -> Vec<(i64, Vec<Option<Vec<u32>>>)> {
+            (rows.iter())
+                .map(|(k, l)| {
+                    let l = l
+                        .iter()
+                        .map(|v| v.as_ref().map(|v| v.iter().map(|x| x.to_bits()).collect()));
+                    (*k, l.collect())
+                })
+                .collect()
+        };
+        assert_eq!(as_bits(&read), as_bits(&rows));
     }
 }

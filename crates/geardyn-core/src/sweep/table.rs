@@ -6,6 +6,51 @@
 use super::{PointResult, SweepSpec};
 use std::path::Path;
 
+/// The type the cells of a CSV column parse to (and its Parquet type, feature `parquet`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// Whole numbers (INT64).
+    Int,
+    /// Numbers in Rust's shortest round-trip form (DOUBLE).
+    Float,
+    /// Text (BYTE_ARRAY annotated as a UTF8 string).
+    Text,
+}
+
+/// A column of a CSV table: its name, type and whether its cells may be empty (null in
+/// Parquet).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct TableColumn {
+    /// Header cell.
+    pub name: String,
+    /// What its cells hold.
+    pub kind: Kind,
+    /// Whether a cell may be empty.
+    pub nullable: bool,
+}
+
+impl TableColumn {
+    /// A column that is never empty.
+    pub fn required(name: impl Into<String>, kind: Kind) -> Self {
+        let name = name.into();
+        Self {
+            name,
+            kind,
+            nullable: false,
+        }
+    }
+
+    /// A column whose cells may be empty.
+    pub fn nullable(name: impl Into<String>, kind: Kind) -> Self {
+        let name = name.into();
+        Self {
+            name,
+            kind,
+            nullable: true,
+        }
+    }
+}
+
 pub(super) const STATS: [&str; 20] = [
     "dte_min",
     "dte_max",
