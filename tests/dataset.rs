@@ -225,6 +225,10 @@ fn resume_skips_done_records_and_shards_make_up_the_whole() {
     let kept: String = lines[..5].iter().map(|l| format!("{l}\n")).collect();
     std::fs::write(whole.join("records.journal"), kept + "{\"id\": 11, \"lab").unwrap();
     std::fs::remove_file(whole.join("index.csv")).unwrap();
+    #[cfg(feature = "parquet")]
+    for f in ["index.parquet", "signals.parquet"] {
+        std::fs::remove_file(whole.join(f)).unwrap();
+    }
     // Record 4 is journaled but one of its files is gone: computed again.
     std::fs::remove_file(whole.join("records/00004/dte.npy")).unwrap();
     let err = run_dataset(&spec, &whole, &["--resume"]);
@@ -292,6 +296,8 @@ fn resume_skips_done_records_and_shards_make_up_the_whole() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (m, w) = (files(&merged), files(&whole));
+    #[cfg(feature = "parquet")]
+    assert!(w.contains_key("index.parquet") && w.contains_key("signals.parquet"));
     for (name, bytes) in &w {
         if name.ends_with("journal") || name.starts_with(".geardyn") {
             continue;
@@ -398,5 +404,239 @@ spall = { key = "pinion.spall_width", scale = 0.014, set = { "pinion.spall_start
             "{name} does not rise: {v:?}"
         );
         assert!(v[3] > 2.0 * v[0], "{name}: {v:?}");
+    }
+}
+
+/// With the `parquet` feature: `index.parquet` holds the cells of index.csv, typed, and
+/// `signals.parquet` the values of the .npy files, bit for bit; a resumed run and a merge of
+/// shards give the same bytes.
+#[cfg(feature = "parquet")]
+mod parquet_files {
+    use super::*;
+    use parquet::basic::{LogicalType, Repetition, Type as Physical};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+
+    /// Six records: a text, an integer and a float factor; the speed −5 rpm is refused by the
+    /// case, so records 1 and 4 fail (empty indicator and file cells, an error).
+    const SPEC: &str = r#"
+"pinion.tip_loss" = 0.0005
+[design]
+kind = "grid"
+seed = 3
+[factors]
+"pinion.fault" = ["chipped_tip"]
+"pinion.fault_tooth" = [0, 3]
+"load.input_speed_rpm" = [1500, -5, 1600]
+"#;
+
+    /// Runs the dataset (two of its records fail: exit code 1, every file written).
+    fn run(spec: &Path, out: &Path, extra: &[&str]) {
+        let mut args = vec!["dataset", spec.to_str().unwrap(), "--out"];
+        args.extend([out.to_str().unwrap(), "-q", "--no-plots"]);
+        args.extend(extra);
+        let o = geardyn(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("records failed"), "{err}");
+    }
+
+    /// A CSV file as rows of unquoted cells (quoted cells may hold commas and quotes).
+    fn csv(path: &Path) -> Vec<Vec<String>> {
+        let text = std::fs::read_to_string(path).unwrap();
+        let (mut rows, mut row, mut cell) = (Vec::new(), Vec::new(), String::new());
+        let (mut quoted, mut chars) = (false, text.chars().peekable());
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    cell.push('"');
+                    chars.next();
+                }
+                ('"', _) => quoted = !quoted,
+                (',', false) => row.push(std::mem::take(&mut cell)),
+                ('\n', false) => {
+                    row.push(std::mem::take(&mut cell));
+                    rows.push(std::mem::take(&mut row));
+                }
+                _ => cell.push(c),
+            }
+        }
+        rows
+    }
+
+    /// Per column: name, physical type of its leaf, repetition of the top field, logical type.
+    type Schema = Vec<(String, Physical, Repetition, Option<LogicalType>)>;
+
+    /// The schema and rows of a Parquet file, read with the parquet crate's reader.
+    fn read(path: &Path) -> (Schema, Vec<Vec<Field>>) {
+        let reader = SerializedFileReader::new(std::fs::File::open(path).unwrap()).unwrap();
+        let descr = reader.metadata().file_metadata().schema_descr_ptr();
+        let schema = (descr.root_schema().get_fields().iter())
+            .enumerate()
+            .map(|(i, f)| {
+                let leaf = (0..descr.num_columns())
+                    .find(|&c| descr.get_column_root_idx(c) == i)
+                    .unwrap();
+                let info = f.get_basic_info();
+                (
+                    f.name().to_string(),
+                    descr.column(leaf).physical_type(),
+                    info.repetition(),
+                    info.logical_type_ref().cloned(),
+                )
+            })
+            .collect();
+        let rows = (reader.get_row_iter(None).unwrap())
+            .map(|r| {
+                let r = r.unwrap();
+                r.get_column_iter().map(|(_, f)| f.clone()).collect()
+            })
+            .collect();
+        (schema, rows)
+    }
+
+    #[test]
+    fn the_parquet_files_hold_index_csv_and_the_npy_values_and_resume_and_merge_keep_their_bytes() {
+        let tmp = tempfile::tempdir().unwrap();
+        let spec = write_spec(tmp.path(), "pq.toml", SPEC);
+        let whole = tmp.path().join("whole");
+        run(&spec, &whole, &[]);
+
+        // index.parquet: the columns of index.csv, typed; every cell its CSV text.
+        let table = csv(&whole.join("index.csv"));
+        let (header, cells) = (&table[0], &table[1..]);
+        let (schema, rows) = read(&whole.join("index.parquet"));
+        let names: Vec<&String> = schema.iter().map(|s| &s.0).collect();
+        assert_eq!(names, header.iter().collect::<Vec<_>>());
+        assert_eq!((rows.len(), cells.len()), (6, 6));
+        let ty = |n: &str| {
+            let s = schema.iter().find(|s| s.0 == n).unwrap();
+            (s.1, s.2 == Repetition::OPTIONAL)
+        };
+        assert_eq!(ty("record"), (Physical::INT64, false));
+        assert_eq!(ty("pinion.fault"), (Physical::BYTE_ARRAY, false));
+        assert_eq!(ty("pinion.fault_tooth"), (Physical::INT64, false));
+        assert_eq!(ty("load.input_speed_rpm"), (Physical::DOUBLE, false));
+        assert_eq!(ty("noise_seed"), (Physical::INT64, true));
+        assert_eq!(ty("fm4"), (Physical::DOUBLE, true));
+        assert_eq!(ty("revolutions"), (Physical::DOUBLE, true));
+        assert_eq!(ty("samples"), (Physical::INT64, false));
+        assert_eq!(ty("file.dte"), (Physical::BYTE_ARRAY, true));
+        assert_eq!(ty("error"), (Physical::BYTE_ARRAY, true));
+        for s in schema.iter().filter(|s| s.1 == Physical::BYTE_ARRAY) {
+            assert_eq!(s.3, Some(LogicalType::String), "{}", s.0);
+        }
+        let mut nulls = 0;
+        for (r, (prow, crow)) in rows.iter().zip(cells).enumerate() {
+            assert_eq!(prow.len(), crow.len());
+            for (c, (p, text)) in prow.iter().zip(crow).enumerate() {
+                let (name, physical, rep, _) = &schema[c];
+                let want = match physical {
+                    _ if text.is_empty() && *rep == Repetition::OPTIONAL => {
+                        nulls += 1;
+                        Field::Null
+                    }
+                    Physical::INT64 => Field::Long(text.parse().unwrap()),
+                    Physical::DOUBLE => Field::Double(text.parse().unwrap()),
+                    _ => Field::Str(text.clone()),
+                };
+                let same = match (p, &want) {
+                    (Field::Double(a), Field::Double(b)) => a.to_bits() == b.to_bits(),
+                    (a, b) => a == b,
+                };
+                assert!(same, "row {r}, {name}: {p:?}, index.csv {text:?}");
+            }
+        }
+        // Two failed records (8 indicators, 2 files each) and four good ones (an error each).
+        assert_eq!(nulls, 2 * (8 + 2) + 4);
+        let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+        assert!(cells[1][col("error")].contains("input_speed_rpm"));
+        assert_eq!(cells[4][col("file.dte")], "");
+
+        // signals.parquet: per record its number and each channel's .npy values, bit for bit
+        // (null for a failed record).
+        let (schema, rows) = read(&whole.join("signals.parquet"));
+        let names: Vec<&str> = schema.iter().map(|s| s.0.as_str()).collect();
+        assert_eq!(names, ["record", "accel.housing", "dte"]);
+        assert_eq!(schema[0].1, Physical::INT64);
+        for s in &schema[1..] {
+            assert_eq!(
+                (s.1, s.2, s.3.clone()),
+                (
+                    Physical::FLOAT,
+                    Repetition::OPTIONAL,
+                    Some(LogicalType::List)
+                )
+            );
+        }
+        assert_eq!(rows.len(), 6);
+        for (i, (prow, crow)) in rows.iter().zip(cells).enumerate() {
+            assert_eq!(prow[0], Field::Long(i as i64));
+            for (k, ch) in ["accel.housing", "dte"].iter().enumerate() {
+                let file = &crow[col(&format!("file.{ch}"))];
+                match &prow[k + 1] {
+                    Field::Null => assert!(file.is_empty(), "record {i} {ch}: null, file {file}"),
+                    Field::ListInternal(list) => {
+                        let got: Vec<u32> = (list.elements().iter())
+                            .map(|f| match f {
+                                Field::Float(x) => x.to_bits(),
+                                f => panic!("record {i} {ch}: {f:?}"),
+                            })
+                            .collect();
+                        let want: Vec<u32> = load_npy(&whole.join(file))
+                            .iter()
+                            .map(|x| x.to_bits())
+                            .collect();
+                        assert_eq!(got.len(), 2040);
+                        assert!(got == want, "record {i} {ch}: values differ from {file}");
+                    }
+                    f => panic!("record {i} {ch}: {f:?}"),
+                }
+            }
+        }
+        let parquet = |d: &Path| {
+            ["index.parquet", "signals.parquet"].map(|f| std::fs::read(d.join(f)).unwrap())
+        };
+        let reference = parquet(&whole);
+
+        // Killed after three records, before the index and the Parquet files: resumed, the same
+        // bytes.
+        let journal = std::fs::read_to_string(whole.join("records.journal")).unwrap();
+        let kept: String = journal.lines().take(3).map(|l| format!("{l}\n")).collect();
+        std::fs::write(whole.join("records.journal"), kept).unwrap();
+        for f in ["index.csv", "index.parquet", "signals.parquet"] {
+            std::fs::remove_file(whole.join(f)).unwrap();
+        }
+        run(&spec, &whole, &["--resume"]);
+        assert!(parquet(&whole) == reference, "resumed Parquet files differ");
+
+        // Shards 0/2 and 1/2, each with its own records; merged, the same bytes.
+        let mut dirs = Vec::new();
+        for s in ["0/2", "1/2"] {
+            let d = tmp.path().join(format!("shard{}", &s[..1]));
+            run(&spec, &d, &["--shard", s]);
+            let (_, rows) = read(&d.join("signals.parquet"));
+            let ids: Vec<&Field> = rows.iter().map(|r| &r[0]).collect();
+            let k: i64 = s[..1].parse().unwrap();
+            assert_eq!(
+                ids,
+                [k, k + 2, k + 4]
+                    .map(Field::Long)
+                    .iter()
+                    .collect::<Vec<_>>()
+            );
+            dirs.push(d.to_str().unwrap().to_string());
+        }
+        let merged = tmp.path().join("merged");
+        let mut args = vec!["merge"];
+        args.extend(dirs.iter().map(String::as_str));
+        args.extend(["--out", merged.to_str().unwrap(), "--no-plots"]);
+        let o = geardyn(&args);
+        assert!(
+            o.status.code() == Some(1) && merged.join("index.csv").exists(),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(parquet(&merged) == reference, "merged Parquet files differ");
     }
 }

@@ -13,7 +13,7 @@ use std::time::Instant;
 pub struct Args {
     /// Dataset spec (TOML: base, [set], channels, [design], [factors], [severity]; see examples/dataset.toml).
     spec: PathBuf,
-    /// Output folder: index.csv, dataset.json, records/NNNNN/<channel>.npy, records.journal, indicators.png.
+    /// Output folder: index.csv, dataset.json, records/NNNNN/<channel>.npy, records.journal, indicators.png (with the parquet feature also index.parquet, signals.parquet).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     #[command(flatten)]

@@ -23,10 +23,12 @@
 mod run;
 
 pub use run::{
-    merge, run, write_f32_npy, DatasetError, Options, Outcome, Progress, Row, INDICATORS,
+    merge, read_f32_npy, run, write_f32_npy, DatasetError, Options, Outcome, Progress, Row,
+    INDICATORS,
 };
 
 use crate::case::{CaseError, CaseFile};
+use crate::sweep::table::Kind;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -168,6 +170,22 @@ fn bad(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) 
 }
 
 impl DatasetSpec {
+    /// The type of each factor's label cells in `index.csv` (`index.parquet`'s column types),
+    /// from the levels alone: whole numbers of an integer key (`pinion.fault_tooth`) are
+    /// [`Kind::Int`]; other numbers, and every `severity`, [`Kind::Float`]; anything else (fault
+    /// types, booleans, a mix) [`Kind::Text`].
+    pub(crate) fn label_kinds(&self) -> Vec<Kind> {
+        (self.factors.iter())
+            .map(|(name, v)| {
+                let integer = CaseFile::is_integer_key(name);
+                match Levels::parse(name, v) {
+                    Ok(levels) => levels.kind(integer && name != "severity"),
+                    Err(_) => Kind::Text,
+                }
+            })
+            .collect()
+    }
+
     /// Reads and parses a spec file.
     ///
     /// # Errors
@@ -519,6 +537,24 @@ impl Levels {
             Some(s) => return Err(bad(format!("{key}.steps"), s, "a whole number ≥ 1")),
         };
         Ok(Levels::Range { from, to, steps })
+    }
+
+    /// The type of the labels these levels give (see [`DatasetSpec::label_kinds`]).
+    fn kind(&self, integer: bool) -> Kind {
+        match self {
+            Levels::List(l) if integer && l.iter().all(Value::is_integer) => Kind::Int,
+            Levels::List(l) if l.iter().all(|v| v.is_integer() || v.is_float()) => Kind::Float,
+            Levels::List(_) => Kind::Text,
+            // A uniform range of an integer key draws whole values; spaced levels are whole
+            // when the ends and the step are.
+            Levels::Range { steps: None, .. } if integer => Kind::Int,
+            Levels::Range { steps: Some(n), .. }
+                if integer && (0..*n).all(|i| self.level(i, true).is_integer()) =>
+            {
+                Kind::Int
+            }
+            Levels::Range { .. } => Kind::Float,
+        }
     }
 
     /// Number of levels (0: a continuous range).

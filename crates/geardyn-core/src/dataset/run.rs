@@ -10,6 +10,10 @@
 //! * `index.csv`: one row per record, sorted by record number — `record`, the factor values,
 //!   `noise_seed`, the indicators, `samples`, the signal files, `error` — written atomically
 //!   from the journal once every record of the run (or shard) is in it.
+//! * with the cargo feature `parquet`, then: `index.parquet`, the cells of `index.csv` as typed
+//!   columns (`index_columns`), and `signals.parquet`, one row per record of `index.csv` —
+//!   `record` and each channel as a list of float32, the values of its `.npy` file read back
+//!   (null for a failed record) — both written atomically from the same rows.
 //!
 //! `resume` keeps the journaled records whose files are still there with their journaled
 //! sizes (the folder checked to hold the same dataset) and computes the others. `shard = (I, N)`
@@ -22,6 +26,7 @@ use crate::output::run_indicators::{indicator_channel, indicators_of_columns};
 use crate::output::signal::record_columns;
 use crate::output::timeseries::{write_npy_header_of, Columns, Quantity};
 use crate::simulation::Recorder;
+use crate::sweep::table::{Kind, TableColumn};
 use crate::sweep::{in_pool, io_err, open_journal_of, read_journal_of, SweepError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -280,6 +285,40 @@ pub fn write_f32_npy(path: &Path, x: &[f64]) -> io::Result<u64> {
     Ok(buf.len() as u64)
 }
 
+/// Reads a 1-D float32 `.npy` file as [`write_f32_npy`] writes it (NPY 1.0, `'<f4'`, C order).
+///
+/// # Errors
+/// I/O errors; [`io::ErrorKind::InvalidData`] for another kind of file.
+pub fn read_f32_npy(path: &Path) -> io::Result<Vec<f32>> {
+    let b = std::fs::read(path)?;
+    let invalid = |why: &str| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("not a 1-D float32 .npy file: {why}"),
+        )
+    };
+    if b.len() < 10 || &b[..8] != b"\x93NUMPY\x01\x00" {
+        return Err(invalid("no NPY 1.0 magic"));
+    }
+    let start = 10 + u16::from_le_bytes([b[8], b[9]]) as usize;
+    let header = b.get(10..start).ok_or_else(|| invalid("short header"))?;
+    let header = std::str::from_utf8(header).map_err(|_| invalid("header not UTF-8"))?;
+    let n: Option<usize> = (header.split("'shape': (").nth(1))
+        .and_then(|s| s.split(",)").next())
+        .and_then(|s| s.parse().ok());
+    let data = &b[start..];
+    match n {
+        _ if !header.contains("'descr': '<f4', 'fortran_order': False") => {
+            Err(invalid(header.trim_end()))
+        }
+        Some(n) if data.len() == 4 * n => Ok(data
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect()),
+        _ => Err(invalid("shape and size differ")),
+    }
+}
+
 /// Whether the journaled record's files are all there with their journaled sizes.
 fn complete(dir: &Path, row: &Row) -> bool {
     row.files
@@ -329,7 +368,7 @@ pub fn run(
     on_record(Progress::Start { todo: todo.len() });
     let computed = compute_all(ds, dir, &names, &todo, &journal_path, options, on_record)?;
     let factors: Vec<String> = ds.factors.iter().map(|f| f.name.clone()).collect();
-    let rows = finish(&factors, dir, &journal_path, &ids, &names)?;
+    let rows = finish(&ds.spec, dir, &journal_path, &ids, &names)?;
     Ok(Outcome {
         records: ids.len(),
         computed,
@@ -398,10 +437,10 @@ fn compute_all(
     }
 }
 
-/// Reads the journal back and writes `index.csv` from the rows of `ids` (the last line of a
-/// record wins).
+/// Reads the journal back and writes `index.csv` (and the Parquet files) from the rows of `ids`
+/// (the last line of a record wins).
 fn finish(
-    factors: &[String],
+    spec: &super::DatasetSpec,
     dir: &Path,
     journal_path: &Path,
     ids: &[usize],
@@ -421,56 +460,116 @@ fn finish(
             journal_path.display()
         )));
     }
-    write_index(dir, factors, channels, &rows)?;
+    write_index(dir, spec, channels, &rows)?;
     Ok(rows)
 }
 
-/// Writes `index.csv` into `dir`, atomically.
+/// The columns of `index.csv` and `index.parquet`, in order, with their types: `record`, the
+/// factors (typed by their levels, [`super::DatasetSpec::label_kinds`]), `noise_seed`, the
+/// [`INDICATORS`], `samples`, `file.<channel>` per channel, `error`. Empty cells (null in
+/// Parquet): the noise seed of a dataset without noise, the indicators and files of a failed
+/// record, the error of a good one.
+fn index_columns(spec: &super::DatasetSpec, channels: &[String]) -> Vec<TableColumn> {
+    let mut c = vec![TableColumn::required("record", Kind::Int)];
+    let labels = spec.factors.keys().zip(spec.label_kinds());
+    c.extend(labels.map(|(name, kind)| TableColumn::required(name, kind)));
+    c.push(TableColumn::nullable("noise_seed", Kind::Int));
+    c.extend(INDICATORS.map(|n| TableColumn::nullable(n, Kind::Float)));
+    c.push(TableColumn::required("samples", Kind::Int));
+    c.extend(
+        channels
+            .iter()
+            .map(|ch| TableColumn::nullable(format!("file.{ch}"), Kind::Text)),
+    );
+    c.push(TableColumn::nullable("error", Kind::Text));
+    c
+}
+
+/// The cells of row `r` under [`index_columns`], unquoted.
+fn index_cells(r: &Row, channels: usize) -> Vec<String> {
+    let mut cells: Vec<String> = vec![r.id.to_string()];
+    cells.extend(r.labels.iter().cloned());
+    cells.push(r.noise_seed.map(|s| s.to_string()).unwrap_or_default());
+    match &r.indicators {
+        Some(v) => cells.extend(v.iter().map(|x| format!("{x:e}"))),
+        None => cells.extend(INDICATORS.iter().map(|_| String::new())),
+    }
+    cells.push(r.samples.to_string());
+    let files = r.files.iter().map(|(f, _)| f.clone());
+    cells.extend(files.chain(std::iter::repeat(String::new())).take(channels));
+    cells.push(r.error.clone().unwrap_or_default());
+    cells
+}
+
+/// Writes `index.csv` into `dir`, atomically, and with the `parquet` feature `index.parquet`
+/// and `signals.parquet` from the same rows.
 fn write_index(
     dir: &Path,
-    factors: &[String],
+    spec: &super::DatasetSpec,
     channels: &[String],
     rows: &[Row],
 ) -> Result<(), DatasetError> {
+    let columns = index_columns(spec, channels);
     let path: PathBuf = dir.join("index.csv");
-    crate::output::write_atomic(&path, |w| index_text(w, factors, channels, rows))
-        .map_err(io_err(&path))
+    crate::output::write_atomic(&path, |w| index_text(w, &columns, channels, rows))
+        .map_err(io_err(&path))?;
+    #[cfg(feature = "parquet")]
+    parquet_files(dir, &columns, channels, rows)?;
+    Ok(())
 }
 
 /// `index.csv`: header and one line per row.
 fn index_text(
     w: &mut dyn Write,
-    factors: &[String],
+    columns: &[TableColumn],
     channels: &[String],
     rows: &[Row],
 ) -> io::Result<()> {
-    let mut header: Vec<String> = vec!["record".into()];
-    header.extend(factors.iter().cloned());
-    header.push("noise_seed".into());
-    header.extend(INDICATORS.iter().map(|s| s.to_string()));
-    header.push("samples".into());
-    header.extend(channels.iter().map(|c| format!("file.{c}")));
-    header.push("error".into());
+    let header: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
     writeln!(w, "{}", header.join(","))?;
     for r in rows {
-        let mut cells: Vec<String> = vec![r.id.to_string()];
-        cells.extend(r.labels.iter().map(|l| csv_escape(l)));
-        cells.push(r.noise_seed.map(|s| s.to_string()).unwrap_or_default());
-        match &r.indicators {
-            Some(v) => cells.extend(v.iter().map(|x| format!("{x:e}"))),
-            None => cells.extend(INDICATORS.iter().map(|_| String::new())),
-        }
-        cells.push(r.samples.to_string());
-        let files = r.files.iter().map(|(f, _)| f.clone());
-        cells.extend(
-            files
-                .chain(std::iter::repeat(String::new()))
-                .take(channels.len()),
-        );
-        cells.push(csv_escape(r.error.as_deref().unwrap_or("")));
+        let cells: Vec<String> = (index_cells(r, channels.len()).iter())
+            .map(|c| csv_escape(c))
+            .collect();
         writeln!(w, "{}", cells.join(","))?;
     }
     Ok(())
+}
+
+/// Float32 values per row group of `signals.parquet` (16 MiB): a row group ends with the record
+/// that reaches it.
+#[cfg(feature = "parquet")]
+const SIGNAL_GROUP_VALUES: usize = 1 << 22;
+
+/// Writes `index.parquet` (the cells of `index.csv`, typed) and `signals.parquet` (per row,
+/// `record` and each channel's `.npy` values as a list, null for a failed record).
+#[cfg(feature = "parquet")]
+fn parquet_files(
+    dir: &Path,
+    columns: &[TableColumn],
+    channels: &[String],
+    rows: &[Row],
+) -> Result<(), DatasetError> {
+    use crate::sweep::parquet_tables::{write_cells, write_lists, ListRow};
+    let path = dir.join("index.parquet");
+    let cells = rows.iter().map(|r| index_cells(r, channels.len()));
+    write_cells(&path, columns, cells).map_err(io_err(&path))?;
+    let signals = rows.iter().map(|r| -> io::Result<ListRow> {
+        let lists = match r.files.is_empty() {
+            true => vec![None; channels.len()],
+            false => (r.files.iter())
+                .map(|(f, _)| {
+                    let p = dir.join(f);
+                    read_f32_npy(&p)
+                        .map(Some)
+                        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", p.display())))
+                })
+                .collect::<io::Result<_>>()?,
+        };
+        Ok((r.id as i64, lists))
+    });
+    let path = dir.join("signals.parquet");
+    write_lists(&path, "record", channels, signals, SIGNAL_GROUP_VALUES).map_err(io_err(&path))
 }
 
 /// A CSV cell: quoted when it holds a comma, a quote or a line break.
@@ -568,7 +667,7 @@ fn write_merged(out: &Path, m: &Manifest, rows: &[Row]) -> Result<Outcome, Datas
     })
     .map_err(io_err(&jp))?;
     let channels: Vec<String> = m.channels.iter().map(|c| c.name.clone()).collect();
-    write_index(out, &m.factors, &channels, rows)?;
+    write_index(out, &m.spec, &channels, rows)?;
     Ok(Outcome {
         records: rows.len(),
         computed: 0,
