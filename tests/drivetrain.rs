@@ -62,6 +62,7 @@ fn mesh(name: &str, gears: &[Gear], driver: usize, driven: usize, k: f64, gamma_
         phase_offset: 0.0,
         kind: MeshKind::External,
         pairs: None,
+        centre_distance_variation: false,
     }
 }
 
