@@ -934,40 +934,16 @@ mod tests {
         roll: f64,
         hq: f64,
     ) -> [f64; 3] {
-        let n = 300;
-        let (z, x, alpha) = (t.teeth, 0.0, 20f64.to_radians());
-        let g = crate::mesh::root::Generation {
-            teeth: z,
-            module: m,
-            pressure_angle: alpha,
-            dedendum_coefficient: hf,
-            tip_radius_coefficient: 0.38,
-            profile_shift: x,
-        };
+        let (z, alpha) = (t.teeth, 20f64.to_radians());
         let r = 0.5 * m * z as f64;
-        let (rb, rf) = (r * alpha.cos(), r - hf * m);
+        let rb = r * alpha.cos();
         let a2 = std::f64::consts::PI / (2.0 * z as f64) + alpha.tan() - alpha;
         let rc = rb * (1.0 + roll * roll).sqrt();
         let psi_c = a2 - (roll - roll.atan());
         let (hc, yc) = (rc * psi_c.sin(), rc * psi_c.cos());
         let a1 = roll.atan() - psi_c;
         let (s1, c1) = a1.sin_cos();
-        let radii: Vec<f64> = (1..=n)
-            .map(|k| rf + (rc - rf) * (k as f64 / n as f64).powi(2))
-            .collect();
-        let mut psi = crate::mesh::root::tests::envelope(&g, &radii[..n - 1], 2000);
-        psi.push(psi_c);
-        // The fillet's foot on the root circle: the tip circle's lowest point when its centre
-        // passes over it, at the polar angle X_f/r.
-        let theta_f = crate::mesh::root::tests::tip_centre(&g)[0] / r;
-        let sec: Vec<[f64; 2]> = std::iter::once([rf * theta_f.sin(), rf * theta_f.cos()])
-            .chain(
-                radii
-                    .iter()
-                    .zip(&psi)
-                    .map(|(r, p)| [r * p.sin(), r * p.cos()]),
-            )
-            .collect();
+        let sec = independent_sections(z, m, hf, roll);
         let f = |[h, y]: [f64; 2]| {
             let mom = c1 * (yc - y) - hc * s1;
             let width = h + h.min(hq); // A/L
@@ -995,6 +971,53 @@ mod tests {
         let coarse: Vec<[f64; 2]> = sec.iter().step_by(2).copied().collect();
         let coarse = trapezoid(&coarse);
         [0, 1, 2].map(|j| fine[j] + (fine[j] - coarse[j]) / 3.0)
+    }
+
+    /// The sections (h, y) of [`independent_cracked_compliance`]'s tooth (z teeth, module m,
+    /// dedendum h_f, α = 20°, ρ* = 0.38, no shift) from the root circle up to the load point at
+    /// roll angle `roll`. The brute-force envelope is most of the tests' time and does not depend
+    /// on the crack, so each (z, m, h_f, roll) is computed once in the test binary: the beam, crack
+    /// and bending tests load the paper's teeth at the same roll angles.
+    fn independent_sections(z: u32, m: f64, hf: f64, roll: f64) -> Vec<[f64; 2]> {
+        type Cell = std::sync::Arc<std::sync::OnceLock<Vec<[f64; 2]>>>;
+        static DONE: std::sync::Mutex<std::collections::BTreeMap<[u64; 4], Cell>> =
+            std::sync::Mutex::new(std::collections::BTreeMap::new());
+        let key = [z as u64, m.to_bits(), hf.to_bits(), roll.to_bits()];
+        let cell = DONE.lock().unwrap().entry(key).or_default().clone();
+        cell.get_or_init(|| {
+            let n = 300;
+            let (x, alpha) = (0.0, 20f64.to_radians());
+            let g = crate::mesh::root::Generation {
+                teeth: z,
+                module: m,
+                pressure_angle: alpha,
+                dedendum_coefficient: hf,
+                tip_radius_coefficient: 0.38,
+                profile_shift: x,
+            };
+            let r = 0.5 * m * z as f64;
+            let (rb, rf) = (r * alpha.cos(), r - hf * m);
+            let a2 = std::f64::consts::PI / (2.0 * z as f64) + alpha.tan() - alpha;
+            let rc = rb * (1.0 + roll * roll).sqrt();
+            let psi_c = a2 - (roll - roll.atan());
+            let radii: Vec<f64> = (1..=n)
+                .map(|k| rf + (rc - rf) * (k as f64 / n as f64).powi(2))
+                .collect();
+            let mut psi = crate::mesh::root::tests::envelope(&g, &radii[..n - 1], 2000);
+            psi.push(psi_c);
+            // The fillet's foot on the root circle: the tip circle's lowest point when its
+            // centre passes over it, at the polar angle X_f/r.
+            let theta_f = crate::mesh::root::tests::tip_centre(&g)[0] / r;
+            std::iter::once([rf * theta_f.sin(), rf * theta_f.cos()])
+                .chain(
+                    radii
+                        .iter()
+                        .zip(&psi)
+                        .map(|(r, p)| [r * p.sin(), r * p.cos()]),
+                )
+                .collect()
+        })
+        .clone()
     }
 
     /// The model's bending, shear and axial compliances over the generated profile (fillet and

@@ -357,16 +357,19 @@ pub(crate) mod tests {
         let centre = PI * m / 2.0 / r;
         let limit = 2.0 * PI / g.teeth as f64;
         let mut best = vec![f64::INFINITY; radii.len()];
-        let mut pts = vec![[0.0; 2]; outline.len()];
+        // Each point with its radius, computed once (a chord's end is the next one's start).
+        let mut pts = vec![([0.0; 2], 0.0); outline.len()];
         for k in 0..=steps {
             let phi = centre - span + 2.0 * span * k as f64 / steps as f64;
             let (sp, cp) = phi.sin_cos();
             for (p, q) in pts.iter_mut().zip(&outline) {
                 let (a, b) = (q[0] - r * phi, r + q[1]);
-                *p = [a * cp + b * sp, -a * sp + b * cp];
+                let xy = [a * cp + b * sp, -a * sp + b * cp];
+                *p = (xy, xy[0].hypot(xy[1]));
             }
-            for w in pts.windows(2) {
-                let (r0, r1) = (w[0][0].hypot(w[0][1]), w[1][0].hypot(w[1][1]));
+            for pw in pts.windows(2) {
+                let ((w0, r0), (w1, r1)) = (pw[0], pw[1]);
+                let w = [w0, w1];
                 let (lo, hi) = (r0.min(r1), r0.max(r1));
                 let first = radii.partition_point(|&x| x < lo);
                 for (j, &rt) in radii.iter().enumerate().skip(first) {
