@@ -235,6 +235,10 @@ fn a_planet_position_error_shifts_the_load_as_the_quasi_static_calculation_says(
     let errors = format!("planetary.stage.planet_position_errors=[{e:e}, 0, 0, 0]");
     let mut sets: Vec<&str> = stiff.to_vec();
     sets.push(&errors);
+    // The stiff supports (10¹³ N/m) make this the suite's slowest run; its shares are settled
+    // long before the case's 0.05 s: after 0.05, 0.03, 0.02, 0.01 and 0.005 s of transient they
+    // agree to 3·10⁻⁸ (planet 1: 0.78221916 each time), far inside the 10⁻⁴ below.
+    sets.push("simulation.transient=0.01");
     let case = train(&sets);
     let s = sharing(&case);
     let f = CaseFile::read(Path::new("cases/planetary-train.toml")).unwrap();
