@@ -618,6 +618,54 @@ fn drivetrain_ste_equals_the_pair_ste() {
     }
 }
 
+/// A drivetrain mesh without a static drive-flank load has no loaded STE: without torque
+/// (the static solve leaves roundoff, 10⁻¹² N, on the mesh) and with the motor's 50 N·m reversed
+/// (the static force is then −T1/r_b1 on the back flanks, r_b1 = m·z1·cos α/2) the mesh and its
+/// force are named, exit 2, nothing written.
+#[test]
+fn a_drivetrain_mesh_without_static_drive_flank_load_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let dt = energy_drivetrain("paper-drivetrain.toml", dir.path());
+    let bad = dir.path().join("bad");
+    let rb1 = 0.5 * 2.5e-3 * 23.0 * 20f64.to_radians().cos();
+    for (torque, why) in [(0.0, "unloaded"), (-50.0, "on its back flanks")] {
+        let set = format!("motors.motor.torque={torque}");
+        let o = geardyn(&[
+            "ste",
+            dt.to_str().unwrap(),
+            "--out",
+            bad.to_str().unwrap(),
+            "--samples",
+            "8",
+            "--set",
+            &set,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(
+            err.contains("mesh \"mesh\" has no static drive-flank load") && err.contains(why),
+            "{set}: {err}"
+        );
+        let force: f64 = err
+            .split("static mesh force ")
+            .nth(1)
+            .and_then(|s| s.split(" N").next())
+            .unwrap_or_else(|| panic!("{set}: no force in {err}"))
+            .parse()
+            .unwrap();
+        if torque == 0.0 {
+            assert!(force.abs() < 1e-6, "{set}: {force} N");
+        } else {
+            let want = torque / rb1;
+            assert!(
+                (force - want).abs() < 1e-6 * want.abs(),
+                "{force} vs {want}"
+            );
+        }
+        assert!(!bad.exists(), "{set}");
+    }
+}
+
 /// Two stages, each mesh under its own static load: the drum's 1500 N·m gives stage 2 the
 /// force 1500/r_b(gear2) and stage 1, through the intermediate shaft, 1500·(19/71)/r_b(gear1)
 /// (r_b = m·z·cos α/2); each mesh's STE over its own hunting-tooth period, in files named

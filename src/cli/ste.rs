@@ -71,7 +71,8 @@ fn compute(args: &Args) -> Result<(Vec<CaseSte>, bool), CliError> {
     let all = CaseSte::per_mesh(&file, args.samples, "geardyn ste", args.mesh.as_deref()).map_err(
         |e| match e {
             SteError::Case(e) => CliError::Case(e),
-            SteError::Load(e) => CliError::Failed(e),
+            // Valid keys, but no load to compute the STE under: bad input, exit 2.
+            SteError::Load(e) => CliError::Refused(e),
         },
     )?;
     Ok((all, drivetrain))

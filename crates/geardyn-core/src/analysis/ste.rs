@@ -144,7 +144,8 @@ pub enum SteError {
     /// A bad case or a mesh without tooth pairs (the key is named).
     #[error(transparent)]
     Case(#[from] CaseError),
-    /// The mesh's static load: no static state, or the mesh unloaded or on its back flank.
+    /// The mesh's static load: no static state, or the mesh unloaded or on its back flanks
+    /// (the mesh and its force are named).
     #[error("{0}")]
     Load(String),
 }
@@ -240,10 +241,20 @@ impl CaseSte {
             .map(|k| {
                 let m = &dt.meshes[k];
                 let force = forces[k];
-                if !(force.is_finite() && force > 0.0) {
+                // A static deflection F/k̄ below 10⁻¹² of the module is the static solve's
+                // roundoff (a drivetrain without torque), not a load.
+                let floor = 1e-12 * m.geometry.module * m.stiffness.mean();
+                if !(force.is_finite() && force > floor) {
+                    let why = if force.is_nan() {
+                        "the drivetrain has no static state".to_string()
+                    } else if force < -floor {
+                        format!("static mesh force {force:.6e} N, on its back flanks")
+                    } else {
+                        format!("static mesh force {force:.6e} N, unloaded")
+                    };
                     return Err(SteError::Load(format!(
-                        "{command}: mesh {:?} has no static drive-flank load (static mesh force {force:e} N): \
-                         the drivetrain needs a static state (its motors and loads) that presses the mesh's drive flanks",
+                        "{command}: mesh {:?} has no static drive-flank load ({why}): the STE needs \
+                         motors and loads whose static load path presses the mesh's drive flanks",
                         m.name
                     )));
                 }
