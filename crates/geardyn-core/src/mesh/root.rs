@@ -357,18 +357,37 @@ pub(crate) mod tests {
         let centre = PI * m / 2.0 / r;
         let limit = 2.0 * PI / g.teeth as f64;
         let mut best = vec![f64::INFINITY; radii.len()];
-        // Each point with its radius, computed once (a chord's end is the next one's start).
+        let (Some(&rmin), Some(&rmax)) = (radii.first(), radii.last()) else {
+            return best;
+        };
+        // A chord with both ends below the smallest radius (above the largest) meets none of
+        // them in the loop below ([lo, hi] holds no radius): it is skipped before its ends are
+        // turned, on the squared radius a² + b² of the unturned point, which is the turned
+        // one's to roundoff (~1e-15, inside the 1e-9 margin). The result is the same.
+        let (below, above) = ((rmin * (1.0 - 1e-9)).powi(2), (rmax * (1.0 + 1e-9)).powi(2));
         let mut pts = vec![([0.0; 2], 0.0); outline.len()];
         for k in 0..=steps {
             let phi = centre - span + 2.0 * span * k as f64 / steps as f64;
             let (sp, cp) = phi.sin_cos();
             for (p, q) in pts.iter_mut().zip(&outline) {
                 let (a, b) = (q[0] - r * phi, r + q[1]);
-                let xy = [a * cp + b * sp, -a * sp + b * cp];
-                *p = (xy, xy[0].hypot(xy[1]));
+                *p = ([a, b], a * a + b * b);
             }
+            let turn = |[a, b]: [f64; 2]| {
+                let xy = [a * cp + b * sp, -a * sp + b * cp];
+                (xy, xy[0].hypot(xy[1]))
+            };
+            // The turned end of the chord just handled: the next chord's start.
+            let mut carried = None;
             for pw in pts.windows(2) {
-                let ((w0, r0), (w1, r1)) = (pw[0], pw[1]);
+                let (s0, s1) = (pw[0].1, pw[1].1);
+                if (s0 < below && s1 < below) || (s0 > above && s1 > above) {
+                    carried = None;
+                    continue;
+                }
+                let (w0, r0) = carried.take().unwrap_or_else(|| turn(pw[0].0));
+                let (w1, r1) = turn(pw[1].0);
+                carried = Some((w1, r1));
                 let w = [w0, w1];
                 let (lo, hi) = (r0.min(r1), r0.max(r1));
                 let first = radii.partition_point(|&x| x < lo);
