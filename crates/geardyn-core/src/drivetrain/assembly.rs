@@ -237,6 +237,8 @@ pub(super) struct MeshElement {
     pub runout: Option<MeshRunout>,
     /// The tooth pairs of a tooth-pair mesh (super::pairs); `None`: one combined spring.
     pub pairs: Option<std::sync::Arc<crate::mesh::ToothPairs>>,
+    /// Whether the runout moves the centre distance (`runout.centre` is set).
+    pub moving_centre: bool,
 }
 
 /// The runout of both gears of a mesh: the kinematic error e_k(t) = Σ n·e_g(φ_g(t)) that the
@@ -968,6 +970,7 @@ fn mesh_element(
         cycles_per_radian: m.geometry.pinion.teeth as f64 / TAU,
         time_speed,
         damping_levels: levels.map(|k| (k, m.law.damping(k))),
+        moving_centre: runout.is_some_and(|r| r.centre.is_some()),
         runout,
         pairs: m.pairs.clone(),
     }

@@ -288,6 +288,21 @@ impl Assembly {
         }
     }
 
+    /// The mesh force in `contact` of a mesh whose runout moves the centre distance, from
+    /// δ and δ̇ (`dte`), k_m and c_m (kept out of line: the other meshes never call it).
+    #[inline(never)]
+    fn moved_contact_force(
+        &self,
+        m: &MeshElement,
+        t: f64,
+        contact: Contact,
+        dte: [f64; 2],
+        k: f64,
+        c: f64,
+    ) -> f64 {
+        m.contact_force_with(contact, dte, k, c, self.clearance(m, t))
+    }
+
     /// b(a(t)) and its rate for a mesh whose runout moves the centre distance.
     #[inline(never)]
     fn moved_clearance(&self, r: &super::assembly::MeshRunout, b0: f64, t: f64) -> [f64; 2] {
@@ -320,10 +335,10 @@ impl Assembly {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let force = match mode.contact {
             Contact::Separated => 0.0,
-            contact => {
-                let b = self.clearance(m, t);
-                m.contact_force_with(contact, [dte, dte_rate], stiffness, damping, b)
+            contact if m.moving_centre => {
+                self.moved_contact_force(m, t, contact, [dte, dte_rate], stiffness, damping)
             }
+            contact => m.contact_force(contact, dte, dte_rate, stiffness, damping),
         };
         MeshState {
             dte,
@@ -369,9 +384,9 @@ impl Assembly {
     ) -> f64 {
         let (stiffness, damping) = self.stiffness_of(m, t, y, mode);
         let (dte, dte_rate) = self.deflection::<RUNOUT>(m, t, y, rates);
-        if RUNOUT && m.runout.is_some() {
-            let b = self.clearance(m, t);
-            return m.contact_force_with(mode.contact, [dte, dte_rate], stiffness, damping, b);
+        if RUNOUT && m.moving_centre {
+            let d = [dte, dte_rate];
+            return self.moved_contact_force(m, t, mode.contact, d, stiffness, damping);
         }
         m.contact_force(mode.contact, dte, dte_rate, stiffness, damping)
     }
