@@ -208,10 +208,17 @@ fn a_moving_centre_distance_opens_and_closes_the_backlash() {
     let te = |c: &Case| {
         let (sim, rec) = record(c);
         rec.samples()
-            .map(|s| sim.assembly.transmission_error(0, s.state))
-            .collect::<Vec<f64>>()
+            .map(|s| (s.t, sim.assembly.transmission_error(0, s.state)))
+            .collect::<Vec<(f64, f64)>>()
     };
-    let (on, off) = (te(&sets(true)), te(&sets(false)));
+    let case_on = sets(true);
+    let w2 = case_on.pair.as_ref().unwrap().output_speed();
+    let (on, off) = (te(&case_on), te(&sets(false)));
+    let times: Vec<f64> = on.iter().map(|p| p.0).collect();
+    let (on, off): (Vec<f64>, Vec<f64>) = (
+        on.iter().map(|p| p.1).collect(),
+        off.iter().map(|p| p.1).collect(),
+    );
     let diff: Vec<f64> = on.iter().zip(&off).map(|(a, b)| a - b).collect();
     let (hi, lo) = (
         diff.iter().cloned().fold(f64::MIN, f64::max),
@@ -230,6 +237,15 @@ fn a_moving_centre_distance_opens_and_closes_the_backlash() {
         );
     }
     assert!((want_hi - e2 * alpha.sin()).abs() < 0.01 * e2 * alpha.sin());
+    // And at every instant: the gear's pitch centre e2·(cos φ2, −sin φ2), φ2 = Ω2·t + γ2, moves
+    // the centres apart by its component along the centre line +x, Δa = e2·cos φ2.
+    for (t, d) in times.iter().zip(&diff) {
+        let want = b(a0 + e2 * (w2 * t + 20f64.to_radians()).cos()) - b(a0);
+        assert!(
+            (d - want).abs() < 1e-3 * want_hi,
+            "t = {t}: {d:e} m against {want:e} m"
+        );
+    }
 }
 
 /// The moving centre distance is refused where it would jam the teeth or lose contact.
