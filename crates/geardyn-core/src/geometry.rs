@@ -148,6 +148,14 @@ impl PairGeometry {
     }
 }
 
+/// inv α_w = tan α_w − α_w of the operating pressure angle at centre distance `a` of two gears
+/// whose base radii sum to `base_sum` (cos α_w = base_sum/a; tan α_w = √(a² − base_sum²)/base_sum).
+/// The backlash half-clearance moves with it: b(a) = b0 + base_sum·(inv α_w(a) − inv α_w(a0))
+/// (docs/model.md §3a).
+pub fn operating_involute(base_sum: f64, a: f64) -> f64 {
+    (a * a - base_sum * base_sum).sqrt() / base_sum - (base_sum / a).acos()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -198,7 +198,7 @@ pub(super) fn centre_distance_variation(
     let (p, g) = (&geometry.pinion, &geometry.gear);
     let big_r = p.base + g.base;
     let a0 = big_r / geometry.operating_pressure_angle.cos();
-    let inv = |a: f64| ((a * a - big_r * big_r).sqrt() / big_r) - (big_r / a).acos();
+    let inv = |a: f64| crate::geometry::operating_involute(big_r, a);
     let closest = b0 + big_r * (inv(a0 - swing) - inv(a0));
     let shown = |v: f64| format!("{} m", sig(v));
     if !(closest >= 0.0) {

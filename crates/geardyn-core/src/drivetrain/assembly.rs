@@ -278,12 +278,10 @@ impl CentreDistance {
     /// a0 + `da` moving at `da_rate`.
     #[inline]
     pub fn clearance_change(&self, da: f64, da_rate: f64) -> (f64, f64) {
-        let a = self.a0 + da;
-        let r = self.base_sum;
-        let s = (a * a - r * r).sqrt();
-        // inv α = tan α − α with tan α = √(a² − R²)/R, α = acos(R/a).
-        let inv = s / r - (r / a).acos();
-        (r * (inv - self.inv0), s / a * da_rate)
+        let (a, r) = (self.a0 + da, self.base_sum);
+        let inv = crate::geometry::operating_involute(r, a);
+        // db/da = sin α_w = √(a² − R²)/a.
+        (r * (inv - self.inv0), (a * a - r * r).sqrt() / a * da_rate)
     }
 }
 
