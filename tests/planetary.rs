@@ -467,3 +467,144 @@ fn a_planet_bearing_carries_its_mesh_forces_and_its_centripetal_force() {
     assert!((tangential - 2.0 * force * 20f64.to_radians().cos()).abs() < 1e-3 * tangential);
     assert!((radial - centripetal).abs() < 1e-3 * centripetal);
 }
+
+/// The train of `cases/planetary-train.toml` with the potential-energy model on both planet
+/// meshes (steel, 20 mm wide, bores 20 mm sun and 15 mm planets, the ring's teeth shortened
+/// to h_a = 0.85: at 1 its tip would meet the planets' fillets) and `extra`.
+fn energy_train(extra: &[&str]) -> Case {
+    let mut f = CaseFile::read(Path::new("cases/planetary-train.toml")).unwrap();
+    for s in [
+        "planetary.stage.sun_mesh_model=\"energy\"",
+        "planetary.stage.ring_mesh_model=\"energy\"",
+        "planetary.stage.sun.face_width=0.02",
+        "planetary.stage.sun.bore_diameter=0.02",
+        "planetary.stage.planet.face_width=0.02",
+        "planetary.stage.planet.bore_diameter=0.015",
+        "planetary.stage.ring.face_width=0.02",
+        "planetary.stage.ring.addendum_coefficient=0.85",
+        "meshes.parallel.model=constant",
+    ]
+    .iter()
+    .chain(extra)
+    {
+        f.set(s).unwrap();
+    }
+    f.resolve().unwrap()
+}
+
+/// The planet meshes' energy model: the sun–planet mesh is the external pair's model, the
+/// ring–planet mesh the internal one (geardyn::mesh::internal), each tabulated for the
+/// integrator. Their contact ratios are the involute ones, computed here from the tip circles
+/// and the line of action (external: [√(r_a1² − r_b1²) + √(r_a2² − r_b2²) − a·sin α]/p_b;
+/// internal: [√(r_ap² − r_bp²) − √(r_ar² − r_br²) + a·sin α]/p_b, the ring's tip circle
+/// r_ar = r_r − 0.85·m inside its pitch circle). And the ring–planet mesh is the stiffer: a ring's teeth thicken towards
+/// their root, as Liang, Zuo & Pandey (2014, Mech. Mach. Theory 76) find for the ring–planet
+/// against the sun–planet mesh.
+#[test]
+fn energy_planet_meshes_are_the_external_and_internal_potential_energy_models() {
+    use geardyn::mesh::{EnergyInput, EnergyModel, GearBlank, InternalEnergyModel, InternalInput};
+    let case = energy_train(&[]);
+    let dt = &case.drivetrain;
+    let (m, alpha) = (2e-3, 20f64.to_radians());
+    let (zs, zp, zr) = (20u32, 30u32, 80u32);
+    let blank = |teeth, bore| GearBlank {
+        teeth,
+        profile_shift: 0.0,
+        face_width: 0.02,
+        youngs_modulus: 206e9,
+        poissons_ratio: 0.3,
+        bore_diameter: bore,
+        cutter_tip_radius_coefficient: 0.38,
+    };
+    let sun = EnergyModel::new(EnergyInput::new(
+        blank(zs, 0.02),
+        blank(zp, 0.015),
+        m,
+        alpha,
+    ))
+    .unwrap();
+    let ring = InternalEnergyModel::new(
+        InternalInput {
+            planet: blank(zp, 0.015),
+            ring: geardyn::mesh::RingBlank {
+                teeth: zr,
+                face_width: 0.02,
+                youngs_modulus: 206e9,
+                poissons_ratio: 0.3,
+            },
+            module: m,
+            pressure_angle: alpha,
+            addendum_coefficient: 1.0,
+            ring_addendum_coefficient: 0.85,
+            dedendum_coefficient: 1.25,
+        },
+        |k| k.into(),
+    )
+    .unwrap();
+    let radius = |z: u32| 0.5 * m * z as f64;
+    let along = |ra: f64, rb: f64| (ra * ra - rb * rb).sqrt();
+    let pb = std::f64::consts::PI * m * alpha.cos();
+    let rb = |z| radius(z) * alpha.cos();
+    let external = (along(radius(zs) + m, rb(zs)) + along(radius(zp) + m, rb(zp))
+        - (radius(zs) + radius(zp)) * alpha.sin())
+        / pb;
+    let internal = (along(radius(zp) + m, rb(zp)) - along(radius(zr) - 0.85 * m, rb(zr))
+        + (radius(zr) - radius(zp)) * alpha.sin())
+        / pb;
+    let mesh = |name: &str| {
+        dt.meshes
+            .iter()
+            .find(|k| k.name == name)
+            .unwrap_or_else(|| panic!("no mesh {name}"))
+    };
+    let mut means = Vec::new();
+    let sun_k = |u: f64| sun.stiffness(u);
+    let ring_k = |u: f64| ring.stiffness(u);
+    type Model<'a> = &'a dyn Fn(f64) -> f64;
+    let cases: [(&str, f64, Model); 2] = [
+        ("stage.sp1", external, &sun_k),
+        ("stage.rp3", internal, &ring_k),
+    ];
+    for (name, eps, model) in cases {
+        let k = mesh(name);
+        assert!(
+            (k.geometry.contact_ratio - eps).abs() < 1e-12,
+            "{name}: ε = {} against {eps}",
+            k.geometry.contact_ratio
+        );
+        let mut sum = 0.0;
+        for i in 0..1000 {
+            let u = (i as f64 + 0.5) / 1000.0;
+            let (got, want) = (k.stiffness.stiffness(u), model(u));
+            assert!(
+                (got - want).abs() < 1e-6 * want,
+                "{name} at u = {u}: {got} vs {want}"
+            );
+            sum += got / 1000.0;
+        }
+        means.push(sum);
+    }
+    assert!(
+        means[1] > 1.1 * means[0],
+        "ring–planet mean {} N/m against sun–planet {} N/m",
+        means[1],
+        means[0]
+    );
+}
+
+/// With the energy model on the planet meshes, identical equally spaced planets still share
+/// the load equally (the set's cyclic symmetry holds for any stiffness wave of the right phases).
+#[test]
+fn energy_meshed_planets_share_the_load_equally() {
+    let s = sharing(&energy_train(&[
+        "simulation.rtol=1e-12",
+        "simulation.atol=1e-15",
+    ]));
+    for share in s
+        .sun_mesh_force_share
+        .iter()
+        .chain(&s.ring_mesh_force_share)
+    {
+        assert!((share - 1.0).abs() < 1e-9, "{s:?}");
+    }
+}

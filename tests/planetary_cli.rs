@@ -121,7 +121,7 @@ fn bad_planetary_sets_exit_with_code_2_and_name_the_key() {
         std::fs::write(&path, format!("{}{}", &text[..start], &text[end..])).unwrap();
         path.display().to_string()
     };
-    let cases: [(&str, &[&str], &str); 9] = [
+    let cases: [(&str, &[&str], &str); 11] = [
         (
             "planetary",
             &["planetary.stage.planets=1"],
@@ -165,7 +165,25 @@ fn bad_planetary_sets_exit_with_code_2_and_name_the_key() {
         (
             "planetary",
             &["planetary.stage.sun_mesh_model=\"energy\""],
-            "planetary.stage.sun_mesh_model = \"energy\" is not allowed",
+            "planetary.stage.sun.teeth is missing",
+        ),
+        (
+            "planetary-train",
+            &[
+                "planetary.stage.ring_mesh_model=\"energy\"",
+                "planetary.stage.ring.face_width=0.02",
+                "planetary.stage.planet.face_width=0.02",
+                "planetary.stage.planet.bore_diameter=0.015",
+            ],
+            "planetary.stage.ring.addendum_coefficient = 1 is not allowed: in the ring–planet mesh of planetary.stage (\"pinion\" is planetary.stage.ring, \"gear\" planetary.stage.planet): the ring's tip reaches the planet's flank at radius 2.843248e-2 m, below its usable involute (form radius 2.853412e-2 m, where its fillet begins): interference; shorten the ring's teeth to addendum_coefficient ≤ 0.9033",
+        ),
+        (
+            "planetary-train",
+            &[
+                "planetary.stage.ring_mesh_model=\"energy\"",
+                "planetary.stage.ring.bore_diameter=0.3",
+            ],
+            "planetary.stage.ring.bore_diameter = 0.3 is not allowed: the ring's tooth in the energy model",
         ),
     ];
     for (name, sets, needle) in cases {

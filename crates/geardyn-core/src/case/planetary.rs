@@ -8,9 +8,11 @@
 //! docs/drivetrain.md is silent:
 //!
 //! * a planet mesh's model defaults to `"constant"` when its `stiffness` is given, else to
-//!   `"rectangular"`; the energy model is not offered (the ring mesh is internal); the phase is
-//!   always `"time"` (the mesh position follows the sun's, or ring's, nominal rotation relative
-//!   to the carrier);
+//!   `"rectangular"`; its phase is always `"time"` (the mesh position follows the sun's, or
+//!   ring's, nominal rotation relative to the carrier);
+//! * the energy model ([`energy_stiffness`]) reads the members' tooth material, standard teeth
+//!   (no profile shifts, the carrier radius the standard centre distance) and the ring's own
+//!   `addendum_coefficient`; a planet mesh has no local faults or tooth-pair contact;
 //! * `torsional_stiffness` is in N·m/rad (a published k_u on u = r·θ in N/m is k_u·r²);
 //! * a member with a torsional support is the set's reaction member for the nominal speeds: the
 //!   first of ring, carrier, sun that has one (the ring when none has), and it may not carry a
@@ -94,6 +96,21 @@ struct Member {
     teeth: Option<u32>,
     module: Option<f64>,
     support: Support,
+    /// The tooth material, when a mesh of the member uses the energy model.
+    material: Option<Material>,
+    /// Addendum coefficient h_a (the ring's `addendum_coefficient`; 1 for the sun and planets).
+    addendum: f64,
+}
+
+/// What the energy model reads of a member: `face_width`, `youngs_modulus`, `poissons_ratio`
+/// and (sun and planets) `bore_diameter`, `cutter_tip_radius_coefficient`.
+#[derive(Clone, Copy)]
+struct Material {
+    face_width: f64,
+    youngs_modulus: f64,
+    poissons_ratio: f64,
+    bore_diameter: f64,
+    cutter_tip_radius_coefficient: f64,
 }
 
 fn one_set(
@@ -114,9 +131,26 @@ fn one_set(
         Some(e) => return Err(count_error(r, &s, "planet_position_errors", e.len(), n)),
     };
     r.record_array(&s, "planet_position_errors", &errors);
-    let sun = toothed(r, &format!("{s}.sun"), name, "sun", alpha, None)?;
-    let ring = toothed(r, &format!("{s}.ring"), name, "ring", alpha, sun.module)?;
-    let planet = toothed(r, &format!("{s}.planet"), name, "planet", alpha, sun.module)?;
+    let energy = ["sun_mesh_", "ring_mesh_"].map(|p| uses_energy(r, &format!("{s}#{p}")));
+    let sun = toothed(r, &format!("{s}.sun"), name, "sun", alpha, None, energy[0])?;
+    let ring = toothed(
+        r,
+        &format!("{s}.ring"),
+        name,
+        "ring",
+        alpha,
+        sun.module,
+        energy[1],
+    )?;
+    let planet = toothed(
+        r,
+        &format!("{s}.planet"),
+        name,
+        "planet",
+        alpha,
+        sun.module,
+        energy[0] || energy[1],
+    )?;
     check_radii(r, &s, &sun, &ring)?;
     let carrier = carrier(r, &s, name, &sun, &planet)?;
     let rc = carrier.0.base_radius;
@@ -224,8 +258,20 @@ fn count_error(r: &Resolver<'_>, s: &str, key: &str, got: usize, n: usize) -> Ca
     )
 }
 
+/// Whether the planet mesh of `section` (`planetary.NAME#sun_mesh_`) uses the energy model,
+/// itself or fitted: as written, before the mesh is read (its members' keys depend on it).
+fn uses_energy(r: &Resolver<'_>, section: &str) -> bool {
+    let text = |key: &str| r.raw(section, key).and_then(Value::as_str);
+    let fitted = r.raw(section, "fourier_fit_harmonics").is_some();
+    match text("model") {
+        Some("energy") => true,
+        Some("fourier") => fitted && text("fourier_fit_model") == Some("energy"),
+        _ => false,
+    }
+}
+
 /// A sun, ring or planet: mass, inertia, base radius or teeth (with the sun's module), the
-/// bearings (sun and ring) and the torsional support.
+/// bearings (sun and ring), the torsional support and, for an `energy` mesh, the material.
 fn toothed(
     r: &mut Resolver<'_>,
     s: &str,
@@ -233,12 +279,13 @@ fn toothed(
     member: &str,
     alpha: f64,
     sun_module: Option<f64>,
+    energy: bool,
 ) -> Result<Member, CaseError> {
     let planet = member == "planet";
     let c = Context {
         model: "",
         fit: false,
-        energy: false,
+        energy,
         lateral: true,
     };
     r.check_unused(s, &c, "")?;
@@ -281,11 +328,86 @@ fn toothed(
     let mut gear = member_gear(format!("{set}.{member}"), mass, inertia, base, bearing);
     gear.teeth = teeth.unwrap_or(0);
     gear.pitch_radius = base / alpha.cos();
+    let material = if energy {
+        Some(material(r, s, set, member, teeth, module)?)
+    } else {
+        None
+    };
+    let addendum = match member {
+        "ring" => r.real_def(s, "addendum_coefficient")?,
+        _ => match r.raw(s, "addendum_coefficient") {
+            Some(v) => {
+                return Err(not_allowed(
+                    s,
+                    "addendum_coefficient",
+                    show(v),
+                    "only the ring's addendum can be set; the sun's and the planets' are 1·m"
+                        .into(),
+                ))
+            }
+            None => 1.0,
+        },
+    };
     Ok(Member {
         gear,
         teeth,
         module,
         support,
+        material,
+        addendum,
+    })
+}
+
+/// The tooth material of member `member` (section `s`) for the energy model, which also needs
+/// its teeth and the module.
+fn material(
+    r: &mut Resolver<'_>,
+    s: &str,
+    set: &str,
+    member: &str,
+    teeth: Option<u32>,
+    module: Option<f64>,
+) -> Result<Material, CaseError> {
+    let why = "the energy model of its mesh needs the tooth geometry";
+    if teeth.is_none() {
+        return Err(CaseError::Missing {
+            key: full(s, "teeth"),
+            expected: format!("the number of teeth z [-]: {why} (teeth and the sun's module instead of base_radius)"),
+        });
+    }
+    if module.is_none() {
+        return Err(CaseError::Missing {
+            key: format!("planetary.{set}.sun.module"),
+            expected: format!("the module m [m]: {why}"),
+        });
+    }
+    let ring = member == "ring";
+    if ring {
+        for key in ["bore_diameter", "cutter_tip_radius_coefficient"] {
+            if let Some(v) = r.raw(s, key) {
+                return Err(not_allowed(
+                    s,
+                    key,
+                    show(v),
+                    "the ring's tooth in the energy model is its involute down to the root circle on a rigid rim: it has no bore and no cutter fillet (docs/drivetrain.md §5)".into(),
+                ));
+            }
+        }
+    }
+    Ok(Material {
+        face_width: r.real_req(s, "face_width")?,
+        youngs_modulus: r.real_def(s, "youngs_modulus")?,
+        poissons_ratio: r.real_def(s, "poissons_ratio")?,
+        bore_diameter: if ring {
+            f64::NAN
+        } else {
+            r.real_req(s, "bore_diameter")?
+        },
+        cutter_tip_radius_coefficient: if ring {
+            f64::NAN
+        } else {
+            r.real_def(s, "cutter_tip_radius_coefficient")?
+        },
     })
 }
 
@@ -459,32 +581,35 @@ fn planet_mesh(
         }
     };
     let (model_name, fit) = model;
-    if model_name == "energy" || fit == Some("energy") {
-        return Err(not_allowed(
-            section,
-            "model",
-            "\"energy\"".into(),
-            "the potential-energy model is not available for planet meshes (the ring mesh is internal); use \"rectangular\", \"constant\", \"fourier\" or \"table\"".into(),
-        ));
-    }
+    let energy = stiffness::uses_energy(model_name, fit);
     let c = Context {
         model: model_name,
         fit: fit.is_some(),
-        energy: false,
+        energy,
         lateral: true,
     };
     r.check_unused(section, &c, &full(section, "model"))?;
     let internal = section.ends_with("ring_mesh_");
-    let geometry = mesh_geometry(r, section, driver, planet, alpha, rc, internal, model_name)?;
-    // Only the mesh's own keys are read (a planet mesh has no energy model and no faults).
-    let keys = stiffness::PairKeys {
-        mesh: section,
-        ratio: section,
-        tooth: section,
-        blanks: [section, section],
-        context: String::new(),
+    let shown_model = if energy { "energy" } else { model_name };
+    let mut geometry = mesh_geometry(r, section, driver, planet, alpha, rc, internal, shown_model)?;
+    let stiffness = if energy {
+        let (table, ratio) = energy_stiffness(r, section, driver, planet, alpha, rc, internal)?;
+        geometry.contact_ratio = ratio;
+        match fit {
+            Some(target) => stiffness::fit_series(r, section, &table, target)?,
+            None => table,
+        }
+    } else {
+        // Only the mesh's own keys are read (no faults on a planet mesh).
+        let keys = stiffness::PairKeys {
+            mesh: section,
+            ratio: section,
+            tooth: section,
+            blanks: [section, section],
+            context: String::new(),
+        };
+        stiffness::stiffness_model(r, &keys, model_name, fit, &geometry, None)?
     };
-    let stiffness = stiffness::stiffness_model(r, &keys, model_name, fit, &geometry, None)?;
     let (ia, ib) = (driver.gear.inertia, planet.gear.inertia);
     let (ra, rb) = (driver.gear.base_radius, planet.gear.base_radius);
     let law = MeshForceLaw {
@@ -522,6 +647,169 @@ fn planet_mesh(
     ))
 }
 
+/// The potential-energy stiffness of a planet mesh as a table, and its contact ratio: the
+/// external pair of [`crate::mesh::EnergyModel`] (sun as pinion, planet as gear) or the
+/// internal mesh of [`crate::mesh::InternalEnergyModel`], standard teeth (h_a = 1, h_f = 1.25, no
+/// profile shift) at the set's pressure angle. The carrier radius must be the standard centre
+/// distance, (z_s + z_p)·m/2.
+fn energy_stiffness(
+    r: &mut Resolver<'_>,
+    section: &str,
+    driver: &Member,
+    planet: &Member,
+    alpha: f64,
+    rc: f64,
+    internal: bool,
+) -> Result<(crate::mesh::StiffnessModel, f64), CaseError> {
+    use crate::mesh::{EnergyInput, EnergyModel, GearBlank, InternalEnergyModel, InternalInput};
+    let set = section.split_once('#').expect("a planet-mesh path").0;
+    let (zd, zp) = (
+        driver.teeth.expect("checked"),
+        planet.teeth.expect("checked"),
+    );
+    let m = driver.module.expect("checked");
+    let standard = 0.5 * m * (planet.teeth.expect("checked") as f64 + sun_teeth(zd, zp, internal));
+    if (rc - standard).abs() > 1e-9 * standard {
+        return Err(not_allowed(
+            &format!("{set}.carrier"),
+            "radius",
+            r.shown(&format!("{set}.carrier"), "radius", rc),
+            format!(
+                "with {} = \"energy\" the planets sit at the standard centre distance (z_s + z_p)·m/2 = {} m (the energy model has no profile shifts); leave radius out",
+                full(section, "model"),
+                num(standard)
+            ),
+        ));
+    }
+    let blank = |member: &Member| {
+        let t = member.material.expect("read with the energy model");
+        GearBlank {
+            teeth: member.teeth.expect("checked"),
+            profile_shift: 0.0,
+            face_width: t.face_width,
+            youngs_modulus: t.youngs_modulus,
+            poissons_ratio: t.poissons_ratio,
+            bore_diameter: t.bore_diameter,
+            cutter_tip_radius_coefficient: t.cutter_tip_radius_coefficient,
+        }
+    };
+    let driver_section = format!("{set}.{}", if internal { "ring" } else { "sun" });
+    let planet_section = format!("{set}.planet");
+    let keys =
+        stiffness::PairKeys {
+            mesh: section,
+            ratio: section,
+            tooth: set,
+            blanks: [&driver_section, &planet_section],
+            context: format!(
+            "in the {} mesh of {set} (\"pinion\" is {driver_section}, \"gear\" {planet_section}): ",
+            if internal { "ring–planet" } else { "sun–planet" }
+        ),
+        };
+    // The ring's largest addendum whose tip meets the planet at its form radius r_F: the
+    // ring's roll length there is √(r_F² − r_bp²) + a·sin α.
+    let (rbp, rbd) = (planet.gear.base_radius, driver.gear.base_radius);
+    let max_addendum = |form: f64| {
+        let roll = (form * form - rbp * rbp).sqrt() + rc * alpha.sin();
+        (driver.gear.pitch_radius - roll.hypot(rbd)) / m
+    };
+    let error = |e| planet_energy_error(&keys, [zd, zp], driver.addendum, max_addendum, e);
+    let points = stiffness::ENERGY_TABLE_POINTS;
+    let table = |t: Result<crate::mesh::StiffnessModel, _>| {
+        t.expect("the energy model of a valid mesh tabulates to a valid table")
+    };
+    if internal {
+        let d = driver.material.expect("read with the energy model");
+        let input = InternalInput {
+            planet: blank(planet),
+            ring: crate::mesh::RingBlank {
+                teeth: zd,
+                face_width: d.face_width,
+                youngs_modulus: d.youngs_modulus,
+                poissons_ratio: d.poissons_ratio,
+            },
+            module: m,
+            pressure_angle: alpha,
+            addendum_coefficient: 1.0,
+            ring_addendum_coefficient: driver.addendum,
+            dedendum_coefficient: 1.25,
+        };
+        let model = InternalEnergyModel::new(input, |k| format!("pinion.{k}")).map_err(error)?;
+        Ok((
+            table(model.stiffness_model(points)),
+            model.path.contact_ratio,
+        ))
+    } else {
+        let input = EnergyInput::new(blank(driver), blank(planet), m, alpha);
+        let model = EnergyModel::new(input).map_err(error)?;
+        Ok((
+            table(model.stiffness_model(points)),
+            model.mesh.contact_ratio,
+        ))
+    }
+}
+
+/// An energy-model error of a planet mesh: a tooth too few teeth make impossible names the
+/// member's `teeth` (the set has no profile shifts or tooth-form keys to change).
+fn planet_energy_error(
+    keys: &stiffness::PairKeys<'_>,
+    teeth: [u32; 2],
+    ring_addendum: f64,
+    max_addendum: impl Fn(f64) -> f64,
+    e: crate::mesh::EnergyError,
+) -> CaseError {
+    use crate::mesh::EnergyError as E;
+    let member = |gear: &str| usize::from(gear != "pinion");
+    let (i, rule) = match &e {
+        E::ContactRatio(eps) => (
+            1,
+            format!("the contact ratio from the tooth geometry is ε = {eps:.5}; the energy model handles 1 < ε < 2 (one or two tooth pairs in contact)"),
+        ),
+        E::TooThin { gear, .. } => (
+            member(gear),
+            "the cutter's fillet undercuts the tooth through its root; use more teeth".into(),
+        ),
+        E::PointedTooth { gear, tip_thickness, .. } => (
+            member(gear),
+            format!("the tooth is (nearly) pointed: tip thickness {tip_thickness:.4e} m < 0.2·m"),
+        ),
+        E::Interference {
+            contact_radius,
+            involute_start,
+            ..
+        } if keys.blanks[0].ends_with(".ring") => {
+            return CaseError::NotAllowed {
+                key: full(keys.blanks[0], "addendum_coefficient"),
+                value: format!("{ring_addendum}"),
+                rule: format!("{}the ring's tip reaches the planet's flank at radius {contact_radius:.6e} m, below its usable involute (form radius {involute_start:.6e} m, where its fillet begins): interference; shorten the ring's teeth to addendum_coefficient ≤ {:.4} (an internal gear's tip reaches deeper into its mate than a rack's would) or lower {}.cutter_tip_radius_coefficient", keys.context, max_addendum(*involute_start), keys.blanks[1]),
+            };
+        }
+        E::Interference {
+            gear,
+            contact_radius,
+            involute_start,
+        } => (
+            member(gear),
+            format!("the mating tip reaches the flank at radius {contact_radius:.6e} m, below its usable involute (form radius {involute_start:.6e} m): interference; use more teeth or a smaller cutter_tip_radius_coefficient"),
+        ),
+        _ => return stiffness::energy_error(keys, e),
+    };
+    CaseError::NotAllowed {
+        key: full(keys.blanks[i], "teeth"),
+        value: teeth[i].to_string(),
+        rule: format!("{}{rule}", keys.context),
+    }
+}
+
+/// z_s of a set whose driver of this mesh has `zd` teeth: z_s itself, or z_r − 2z_p.
+fn sun_teeth(zd: u32, zp: u32, internal: bool) -> f64 {
+    if internal {
+        zd as f64 - 2.0 * zp as f64
+    } else {
+        zd as f64
+    }
+}
+
 /// The pair geometry of a planet mesh: the driver (sun or ring) as `pinion`, the planet as
 /// `gear`, at the set's pressure angle; its contact ratio is `contact_ratio` or, with teeth and
 /// module, the involute one (external sun mesh, internal ring mesh).
@@ -540,7 +828,7 @@ fn mesh_geometry(
         let base = m.gear.base_radius;
         let pitch = base / alpha.cos();
         let tip = match m.module {
-            Some(module) if m.teeth.is_some() => pitch + sign * module,
+            Some(module) if m.teeth.is_some() => pitch + sign * m.addendum * module,
             _ => f64::NAN,
         };
         GearRadii {
@@ -569,7 +857,7 @@ fn mesh_geometry(
         None if model == "rectangular" => return Err(Resolver::missing(section, "contact_ratio")),
         None => f64::NAN,
     };
-    if ratio.is_finite() {
+    if ratio.is_finite() && model != "energy" {
         r.record(section, "contact_ratio", Value::Float(ratio));
     }
     if model == "rectangular" && !(1.0..2.0).contains(&ratio) {

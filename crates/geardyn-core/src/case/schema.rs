@@ -1642,9 +1642,9 @@ pub const KEYS: &[KeyDef] = &[
     key(
         "model",
         "-",
-        Kind::Choice(&["rectangular", "constant", "fourier", "table"]),
+        Kind::Choice(&["rectangular", "constant", "energy", "fourier", "table"]),
         Default::Derived("\"constant\" when its stiffness is given, else \"rectangular\""),
-        "the mesh stiffness model (the energy model is not offered: the ring mesh is internal)",
+        "the mesh stiffness model (\"energy\": the potential-energy model of the external sun–planet or the internal ring–planet mesh)",
     )
     .at(PLANET_MESH),
     SINGLE.at(PLANET_MESH),
@@ -1693,6 +1693,18 @@ pub const KEYS: &[KeyDef] = &[
     MEMBER_BEARING_DAMPING.at(PLANET_CENTRAL),
     TORSIONAL_STIFFNESS.at(PLANET_CENTRAL),
     TORSIONAL_DAMPING.at(PLANET_CENTRAL),
+    ADDENDUM
+        .what("the ring's addendum coefficient h_a: its tip circle is r − h_a·m [-]")
+        .also("the ring only (the sun's and planets' addenda are 1·m); shortened ring teeth keep the ring's tip off the planets' fillets")
+        .at(PLANET_CENTRAL),
+    FACE_WIDTH.at(PLANET_CENTRAL),
+    YOUNGS.at(PLANET_CENTRAL),
+    POISSON.at(PLANET_CENTRAL),
+    BORE.also("the sun only (the ring's foundation is rigid); < the root diameter")
+        .at(PLANET_CENTRAL),
+    CUTTER_TIP
+        .also("the sun only (the ring's involute runs to its root circle); ≤ (π/4 − h_f·tan α)·cos α/(1 − sin α): the cutter's two tip fillets must not overlap")
+        .at(PLANET_CENTRAL),
     // [planetary.NAME.carrier]
     MASS.at("planetary.carrier"),
     real(
@@ -1739,6 +1751,11 @@ pub const KEYS: &[KeyDef] = &[
     .usual(1e6, 1e11, "for rolling and journal bearings")
     .at("planetary.planet"),
     MEMBER_BEARING_DAMPING.at("planetary.planet"),
+    FACE_WIDTH.at("planetary.planet"),
+    YOUNGS.at("planetary.planet"),
+    POISSON.at("planetary.planet"),
+    BORE.at("planetary.planet"),
+    CUTTER_TIP.at("planetary.planet"),
 ];
 
 /// Registry name of the keys of the two planet meshes of a set (`[planetary.NAME]
@@ -1965,6 +1982,7 @@ pub fn key_table_markdown() -> String {
                 let model_key = match s.name {
                     "gears" => "a mesh's model",
                     PLANET_MESH => "{sun,ring}_mesh_model",
+                    "planetary.central" | "planetary.planet" => "a mesh's {sun,ring}_mesh_model",
                     _ if s.elements => "model",
                     _ => "mesh.model",
                 };

@@ -247,24 +247,7 @@ pub(super) fn energy_model(
         addendum_coefficient: addendum,
         dedendum_coefficient: dedendum,
     };
-    let model = EnergyModel::new(input).map_err(|error| {
-        let key = match &error {
-            EnergyError::OutOfRange { key, .. } => key.clone(),
-            EnergyError::CutterTipRadius { gear, .. } => {
-                format!("{gear}.cutter_tip_radius_coefficient")
-            }
-            EnergyError::TooThin { gear, .. }
-            | EnergyError::PointedTooth { gear, .. }
-            | EnergyError::Interference { gear, .. } => format!("{gear}.profile_shift"),
-            EnergyError::BoreTooLarge { gear, .. } => format!("{gear}.bore_diameter"),
-            EnergyError::ContactRatio(_) => "geometry.addendum_coefficient".to_string(),
-        };
-        CaseError::Tooth {
-            key: keys.case_key(&key),
-            context: keys.context.clone(),
-            error,
-        }
-    })?;
+    let model = EnergyModel::new(input).map_err(|error| energy_error(keys, error))?;
     for (i, name) in ["pinion", "gear"].into_iter().enumerate() {
         if let Some(message) = undercut_warning(&model, i) {
             let key = keys.case_key(&format!("{name}.profile_shift"));
@@ -286,6 +269,44 @@ pub(super) fn energy_model(
         }
     }
     Ok(model)
+}
+
+/// The case error of an energy-model error: the key it names, as a key of this case.
+pub(super) fn energy_error(keys: &PairKeys<'_>, error: EnergyError) -> CaseError {
+    let key = match &error {
+        EnergyError::OutOfRange { key, .. } => key.clone(),
+        EnergyError::CutterTipRadius { gear, .. } => {
+            format!("{gear}.cutter_tip_radius_coefficient")
+        }
+        EnergyError::TooThin { gear, .. }
+        | EnergyError::PointedTooth { gear, .. }
+        | EnergyError::Interference { gear, .. } => format!("{gear}.profile_shift"),
+        EnergyError::BoreTooLarge { gear, .. } => format!("{gear}.bore_diameter"),
+        EnergyError::ContactRatio(_) => "geometry.addendum_coefficient".to_string(),
+    };
+    CaseError::Tooth {
+        key: keys.case_key(&key),
+        context: keys.context.clone(),
+        error,
+    }
+}
+
+/// `fourier_fit_harmonics` harmonics of `section` fitted to `base` (the `target` model).
+pub(super) fn fit_series(
+    r: &mut Resolver<'_>,
+    section: &str,
+    base: &StiffnessModel,
+    target: &str,
+) -> Result<StiffnessModel, CaseError> {
+    let n = r.integer_req(section, "fourier_fit_harmonics")?;
+    fourier_fit(base, n as usize).map_err(|e| {
+        not_allowed(
+            section,
+            "fourier_fit_harmonics",
+            n.to_string(),
+            format!("{n} harmonics of the \"{target}\" stiffness: {e}"),
+        )
+    })
 }
 
 /// "undercuts the 17-tooth pinion …": the size of gear `i`'s undercut and what it does to the
@@ -371,15 +392,7 @@ pub(super) fn stiffness_model(
                     "energy" => energy_table(energy.expect("energy model resolved")),
                     _ => wave,
                 };
-                let n = r.integer_req(section, "fourier_fit_harmonics")?;
-                fourier_fit(&base, n as usize).map_err(|e| {
-                    not_allowed(
-                        section,
-                        "fourier_fit_harmonics",
-                        n.to_string(),
-                        format!("{n} harmonics of the \"{target}\" stiffness: {e}"),
-                    )
-                })?
+                fit_series(r, section, &base, target)?
             }
             None => {
                 let mean = rect(r)?.mean();

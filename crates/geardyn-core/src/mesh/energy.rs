@@ -403,7 +403,11 @@ fn check(key: String, value: f64, ok: bool, allowed: &'static str) -> Result<(),
 }
 
 impl ToothGeometry {
-    fn new(name: &'static str, b: &GearBlank, inp: &EnergyInput) -> Result<Self, EnergyError> {
+    pub(crate) fn new(
+        name: &'static str,
+        b: &GearBlank,
+        inp: &EnergyInput,
+    ) -> Result<Self, EnergyError> {
         let key = |k: &str| format!("{name}.{k}");
         check(key("teeth"), b.teeth as f64, b.teeth >= 3, "an integer ≥ 3")?;
         check(
@@ -863,17 +867,28 @@ impl EnergyModel {
         &self,
         points_per_segment: usize,
     ) -> Result<StiffnessModel, StiffnessModelError> {
-        let n = points_per_segment.max(2);
-        let d = self.mesh.contact_ratio - 1.0;
-        let mut u = Vec::with_capacity(2 * n);
-        for (a, b) in [(0.0, d), (d, 1.0)] {
-            for j in 0..n {
-                u.push(a + (b - a) * (j as f64 / (n - 1) as f64) * (1.0 - 1e-9));
-            }
-        }
-        let k = u.iter().map(|&x| self.stiffness(x)).collect();
-        StiffnessModel::from_points(u, k, vec![0.0, d])
+        tabulate(self.mesh.contact_ratio, points_per_segment, |u| {
+            self.stiffness(u)
+        })
     }
+}
+
+/// A mesh stiffness `k(u)` with contact ratio ε as [`EnergyModel::stiffness_model`] lays it out.
+pub(crate) fn tabulate(
+    contact_ratio: f64,
+    points_per_segment: usize,
+    k: impl Fn(f64) -> f64,
+) -> Result<StiffnessModel, StiffnessModelError> {
+    let n = points_per_segment.max(2);
+    let d = contact_ratio - 1.0;
+    let mut u = Vec::with_capacity(2 * n);
+    for (a, b) in [(0.0, d), (d, 1.0)] {
+        for j in 0..n {
+            u.push(a + (b - a) * (j as f64 / (n - 1) as f64) * (1.0 - 1e-9));
+        }
+    }
+    let k = u.iter().map(|&x| k(x)).collect();
+    StiffnessModel::from_points(u, k, vec![0.0, d])
 }
 
 #[cfg(test)]
