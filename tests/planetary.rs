@@ -298,8 +298,10 @@ fn a_planet_position_error_shifts_the_load_as_the_quasi_static_calculation_says(
     sets.push(&errors);
     // The stiff supports (10¹³ N/m) make this the suite's slowest run; its shares are settled
     // long before the case's 0.05 s: after 0.05, 0.03, 0.02, 0.01 and 0.005 s of transient they
-    // agree to 3·10⁻⁸ (planet 1: 0.78221916 each time), far inside the 10⁻⁴ below.
-    sets.push("simulation.transient=0.01");
+    // agree to 3·10⁻⁸ (planet 1: 0.78221916 each time), and a window of 0.005 s or 0.0025 s
+    // instead of 0.02 s moves them by 6·10⁻⁸ — far inside the 10⁻⁴ below.
+    sets.push("simulation.transient=0.005");
+    sets.push("simulation.duration=0.005");
     let case = train(&sets);
     let s = sharing(&case);
     let f = CaseFile::read(Path::new("cases/planetary-train.toml")).unwrap();
@@ -596,9 +598,12 @@ fn energy_planet_meshes_are_the_external_and_internal_potential_energy_models() 
 /// the load equally (the set's cyclic symmetry holds for any stiffness wave of the right phases).
 #[test]
 fn energy_meshed_planets_share_the_load_equally() {
+    // (By symmetry the shares are equal at every instant: a short run shows it as well.)
     let s = sharing(&energy_train(&[
         "simulation.rtol=1e-12",
         "simulation.atol=1e-15",
+        "simulation.transient=0.005",
+        "simulation.duration=0.005",
     ]));
     for share in s
         .sun_mesh_force_share
