@@ -194,9 +194,18 @@ pub(super) fn ring_line(psi: f64, alpha: f64, sense: f64) -> (f64, f64) {
 /// planet n after the sun has turned ψ_n relative to the carrier, so that mesh lags by
 /// z_s·ψ_n/2π; the ring turns the other way relative to the carrier, so its mesh leads by
 /// z_r·ψ_n/2π. `direction` is the sign of the sun's speed relative to the carrier (+1 when it
-/// stands).
+/// stands). A phase within 10⁻⁹ of a whole number of cycles is that number: ψ_n in radians
+/// from degrees is not exact, and z·ψ_n/2π = 60 − 10⁻¹⁴ would put planet n's mesh at the end of
+/// a cycle where planet 1's starts one, on the other side of the switch (its static state, and
+/// so its transient, would differ).
 pub fn planet_mesh_phase(teeth: f64, psi: f64, ring: bool, direction: f64) -> f64 {
-    let cycles = teeth * psi / TAU;
+    let exact = teeth * psi / TAU;
+    let whole = exact.round();
+    let cycles = if (exact - whole).abs() < 1e-9 {
+        whole
+    } else {
+        exact
+    };
     if ring {
         direction * cycles
     } else {
