@@ -805,24 +805,13 @@ impl EnergyModel {
         let l2 = self.mesh.line_of_action - l1;
         let p = self.tooth_at(0, l1 / self.pinion.base_radius);
         let g = self.tooth_at(1, l2 / self.gear.base_radius);
-        let total = 1.0 / (1.0 / self.hertz + p.compliance() + g.compliance());
-        PairStiffness {
-            hertz: self.hertz,
-            pinion: p,
-            gear: g,
-            total,
-        }
+        PairStiffness::in_series(self.hertz, p, g)
     }
 
     /// Total mesh stiffness at mesh fraction u [N/m] (periodic; right-continuous at switches).
     pub fn stiffness(&self, u: f64) -> f64 {
-        let u = u - u.floor();
-        let pb = self.mesh.base_pitch;
-        let mut k = self.pair_at(u * pb).total;
-        if u < self.mesh.contact_ratio - 1.0 {
-            k += self.pair_at((1.0 + u) * pb).total;
-        }
-        k
+        let m = &self.mesh;
+        two_pairs(u, m.base_pitch, m.contact_ratio, |s| self.pair_at(s).total)
     }
 
     /// The TVMS sampled at u_i = i/samples, i = 0 … samples − 1, with per-pair and
@@ -871,6 +860,31 @@ impl EnergyModel {
             self.stiffness(u)
         })
     }
+}
+
+impl PairStiffness {
+    /// The pair of contact stiffness k_h and teeth `pinion`, `gear` in series.
+    pub(crate) fn in_series(hertz: f64, pinion: ToothStiffness, gear: ToothStiffness) -> Self {
+        let total = 1.0 / (1.0 / hertz + pinion.compliance() + gear.compliance());
+        Self {
+            hertz,
+            pinion,
+            gear,
+            total,
+        }
+    }
+}
+
+/// The mesh stiffness at mesh fraction u (periodic) of pairs `pair(s)` s along the path from
+/// where they enter, base pitch `pb` apart: the pair at u·p_b, and for u < ε − 1 the one that
+/// entered a cycle before it.
+pub(crate) fn two_pairs(u: f64, pb: f64, contact_ratio: f64, pair: impl Fn(f64) -> f64) -> f64 {
+    let u = u - u.floor();
+    let mut k = pair(u * pb);
+    if u < contact_ratio - 1.0 {
+        k += pair((1.0 + u) * pb);
+    }
+    k
 }
 
 /// A mesh stiffness `k(u)` with contact ratio ε as [`EnergyModel::stiffness_model`] lays it out.

@@ -361,25 +361,14 @@ impl InternalEnergyModel {
             &self.fillet,
         );
         let g = self.ring.stiffness_at(lr / self.ring.base_radius, &self.gl);
-        let total = 1.0 / (1.0 / self.hertz + p.compliance() + g.compliance());
-        PairStiffness {
-            hertz: self.hertz,
-            pinion: p,
-            gear: g,
-            total,
-        }
+        PairStiffness::in_series(self.hertz, p, g)
     }
 
     /// Total mesh stiffness at mesh fraction u [N/m]: u = 0 where a pair enters, two pairs for
     /// u < ε − 1 (periodic).
     pub fn stiffness(&self, u: f64) -> f64 {
-        let u = u - u.floor();
-        let pb = self.path.base_pitch;
-        let mut k = self.pair_at(u * pb).total;
-        if u < self.path.contact_ratio - 1.0 {
-            k += self.pair_at((1.0 + u) * pb).total;
-        }
-        k
+        let p = &self.path;
+        super::energy::two_pairs(u, p.base_pitch, p.contact_ratio, |s| self.pair_at(s).total)
     }
 
     /// The stiffness as a table for the integrator, laid out as
