@@ -191,3 +191,92 @@ fn undercut_pinions_compute_with_a_warning() {
         assert_eq!(s["steady_state"]["contact"]["regime"], "no_impact");
     }
 }
+
+/// `--mesh NAME` draws one mesh of a drivetrain-format case: here the ring–planet mesh of
+/// `cases/planetary-train.toml` with the internal energy model, whose `stiffness.csv` is the
+/// model itself to the integrator table's 1e-6; without `--mesh`, or with a name the case does
+/// not have, the command exits 2 naming the flag and the meshes, and writes nothing.
+#[test]
+fn a_drivetrain_mesh_is_drawn_by_name() {
+    use geardyn::mesh::{GearBlank, InternalEnergyModel, InternalInput, RingBlank};
+    let energy = [
+        "planetary.stage.ring_mesh_model=\"energy\"",
+        "planetary.stage.ring.face_width=0.02",
+        "planetary.stage.ring.addendum_coefficient=0.85",
+        "planetary.stage.planet.face_width=0.02",
+        "planetary.stage.planet.bore_diameter=0.015",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rp1");
+    let mut args = vec![
+        "stiffness",
+        "cases/planetary-train.toml",
+        "--mesh",
+        "stage.rp1",
+    ];
+    args.extend(["--out", out.to_str().unwrap(), "--samples", "200"]);
+    for s in &energy {
+        args.extend(["--set", s]);
+    }
+    let o = geardyn(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("stiffness.png").exists() && out.join("stiffness.svg").exists());
+    let blank = GearBlank {
+        teeth: 30,
+        profile_shift: 0.0,
+        face_width: 0.02,
+        youngs_modulus: 206e9,
+        poissons_ratio: 0.3,
+        bore_diameter: 0.015,
+        cutter_tip_radius_coefficient: 0.38,
+    };
+    let ring = RingBlank {
+        teeth: 80,
+        face_width: 0.02,
+        youngs_modulus: 206e9,
+        poissons_ratio: 0.3,
+    };
+    let model = InternalEnergyModel::new(
+        InternalInput {
+            planet: blank,
+            ring,
+            module: 2e-3,
+            pressure_angle: 20f64.to_radians(),
+            addendum_coefficient: 1.0,
+            ring_addendum_coefficient: 0.85,
+            dedendum_coefficient: 1.25,
+        },
+        |k| k.into(),
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(out.join("stiffness.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("mesh_fraction,k_total"));
+    let mut rows = 0;
+    for line in lines {
+        let (u, k) = line.split_once(',').unwrap();
+        let (u, k): (f64, f64) = (u.parse().unwrap(), k.parse().unwrap());
+        let want = model.stiffness(u);
+        if u < 1.0 {
+            assert!((k - want).abs() < 1e-6 * want, "u = {u}: {k} vs {want}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 201);
+
+    for (mesh, needle) in [
+        (None, "--mesh (not given): case \"planetary-train\" is in the drivetrain format"),
+        (Some("stage.rp9"), "--mesh stage.rp9: case \"planetary-train\" has no such mesh; its meshes are: parallel, stage.sp1"),
+    ] {
+        let out = dir.path().join("refused");
+        let mut args = vec!["stiffness", "cases/planetary-train.toml", "--out", out.to_str().unwrap()];
+        if let Some(m) = mesh {
+            args.extend(["--mesh", m]);
+        }
+        let o = geardyn(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "{err}");
+        assert!(!out.exists(), "nothing is written");
+    }
+}

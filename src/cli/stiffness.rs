@@ -18,6 +18,10 @@
 //! docs/model.md §4b) has a stiffness period of P mesh cycles: `stiffness.csv` then runs over the whole period, `mesh_fraction` 0 … P, with
 //! `k_total` and `k_healthy` (the pair without the faults), and the figure spans the period.
 //!
+//! A drivetrain-format case draws one of its meshes, named with `--mesh` (`parallel`,
+//! `stage.rp1`): its stiffness as the integrator sees it (`mesh_fraction`, `k_total`; an energy
+//! model's mesh is its table, with no per-pair columns).
+//!
 //! The figure shows the curve with its jumps drawn exactly at the switch positions, its mean
 //! and its single- and double-tooth zone means (the horizontal lines over their zones), and
 //! states the contact ratio; `--compare OTHER` overlays another case's curve (e.g. the paper's
@@ -27,7 +31,7 @@ mod profile;
 
 use super::{finish_out, prepare_out, report, CaseArgs, CliError};
 use crate::case::{Case, CaseFile};
-use crate::mesh::cycle::stiffness_csv;
+use crate::mesh::cycle::model_csv;
 use crate::mesh::{EnergyModel, EnergyTvms, StiffnessModel};
 use crate::output::plot::{Figure, Legend, Panels, Series};
 use crate::output::write_atomic;
@@ -47,6 +51,76 @@ pub struct Args {
     /// Another case file whose stiffness curve is drawn in the same figure (e.g. cases/paper.toml).
     #[arg(long, value_name = "CASE")]
     compare: Option<PathBuf>,
+    /// The mesh of a drivetrain-format case to draw (`parallel`, `stage.sp1`, `stage.rp1`, …).
+    #[arg(long, value_name = "NAME")]
+    mesh: Option<String>,
+}
+
+/// The stiffness the command draws: a case's pair, or one mesh of a drivetrain.
+pub struct Curve<'c> {
+    /// Its stiffness model.
+    pub model: &'c StiffnessModel,
+    /// Its contact ratio ε [-].
+    pub contact_ratio: f64,
+    /// Its name in the figure and the summary line.
+    pub label: String,
+}
+
+impl<'c> Curve<'c> {
+    /// The pair of a pair-format case (`mesh` = None), or the mesh `mesh` of a drivetrain.
+    fn of(case: &'c Case, mesh: Option<&str>) -> Result<Self, CliError> {
+        let names = || {
+            let n: Vec<&str> = case
+                .drivetrain
+                .meshes
+                .iter()
+                .map(|m| m.name.as_str())
+                .collect();
+            n.join(", ")
+        };
+        match (&case.pair, mesh) {
+            (Some(pair), None) => Ok(Self {
+                model: &pair.stiffness,
+                contact_ratio: pair.geometry.contact_ratio,
+                label: label(case),
+            }),
+            (Some(_), Some(m)) => Err(CliError::Flag {
+                flag: "--mesh",
+                value: m.to_string(),
+                reason: format!(
+                    "case {:?} is a pair ([mesh]): --mesh names a mesh of a drivetrain-format case",
+                    case.name
+                ),
+            }),
+            (None, None) => Err(CliError::Flag {
+                flag: "--mesh",
+                value: "(not given)".into(),
+                reason: format!(
+                    "case {:?} is in the drivetrain format: name the mesh to draw, one of: {}",
+                    case.name,
+                    names()
+                ),
+            }),
+            (None, Some(m)) => {
+                let name = m.strip_prefix("meshes.").unwrap_or(m);
+                let found = case.drivetrain.meshes.iter().find(|k| k.name == name);
+                let k = found.ok_or_else(|| CliError::Flag {
+                    flag: "--mesh",
+                    value: m.to_string(),
+                    reason: format!(
+                        "case {:?} has no such mesh; its meshes are: {}",
+                        case.name,
+                        names()
+                    ),
+                })?;
+                Ok(Self {
+                    model: &k.stiffness,
+                    contact_ratio: k.geometry.contact_ratio,
+                    label: format!("{} {name} ({})", case.name, k.stiffness.name()),
+                })
+            }
+        }
+    }
 }
 
 /// Mean, zone means and extremes of one stiffness curve [N/m].
@@ -111,14 +185,9 @@ fn zone_mean(x: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
     area / (hi - lo)
 }
 
-/// Summary of a case's stiffness; the energy model's own quadrature means when it has one.
-pub fn summarize(case: &Case, tvms: Option<&EnergyTvms>) -> CurveSummary {
-    let pair = case
-        .pair
-        .as_ref()
-        .expect("geardyn stiffness checks for a pair");
-    let model = &pair.stiffness;
-    let eps = pair.geometry.contact_ratio;
+/// Summary of a stiffness curve; the energy model's own quadrature means when it has one.
+pub fn summarize(curve: &Curve<'_>, tvms: Option<&EnergyTvms>) -> CurveSummary {
+    let (model, eps) = (curve.model, curve.contact_ratio);
     let (x, y) = exact_curve(model, 20_000);
     let min = y.iter().copied().fold(f64::INFINITY, f64::min);
     let max = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -156,14 +225,9 @@ fn resolve_compare(path: &std::path::Path) -> Result<Case, CliError> {
     Ok(case)
 }
 
-/// The pair's stiffness model (the command checks for a pair-format case first).
-fn model_of(case: &Case) -> &StiffnessModel {
-    &case.pair.as_ref().expect("checked for a pair").stiffness
-}
-
 pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     let (_, case, _) = args.case.resolve()?;
-    case.pair_for("geardyn stiffness")?;
+    let curve = Curve::of(&case, args.mesh.as_deref())?;
     if !(2..=1_000_000).contains(&args.samples) {
         return Err(CliError::Flag {
             flag: "--samples",
@@ -172,16 +236,18 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
         });
     }
     let other = args.compare.as_deref().map(resolve_compare).transpose()?;
+    let other = other.as_ref().map(|o| Curve::of(o, None)).transpose()?;
     let energy = case
         .energy
+        .filter(|_| case.pair.is_some())
         .map(|input| EnergyModel::new(input).map_err(|e| CliError::Failed(e.to_string())))
         .transpose()?;
     let n = args.samples;
     let tvms = energy.as_ref().map(|e| e.tvms(n));
 
-    let csv = stiffness_csv(&case, tvms.as_ref(), n);
-    let s = summarize(&case, tvms.as_ref());
-    let fig = stiffness_figure(&case, other.as_ref(), tvms.as_ref(), n, &s);
+    let csv = model_csv(curve.model, tvms.as_ref(), n);
+    let s = summarize(&curve, tvms.as_ref());
+    let fig = stiffness_figure(&curve, other.as_ref(), tvms.as_ref(), n, &s);
     let out = prepare_out(&args.out, "stiffness")?;
     let path = out.join("stiffness.csv");
     write_atomic(&path, |w| w.write_all(csv.as_bytes())).map_err(|e| CliError::write(&path, e))?;
@@ -199,7 +265,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
     finish_out(out)?;
     report(format_args!(
         "geardyn stiffness: {} — ε = {:.5}, mean {:.5e}, double-tooth {:.5e}, single-tooth {:.5e}, min {:.5e}, max {:.5e} N/m → {}",
-        label(&case),
+        curve.label,
         s.contact_ratio,
         s.mean,
         s.double,
@@ -213,7 +279,8 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
 
 /// `NAME (model)`: a case and the stiffness model it uses (`energy` for an energy case's table).
 fn label(c: &Case) -> String {
-    let what = match model_of(c).name() {
+    let model = &c.pair.as_ref().expect("a pair-format case").stiffness;
+    let what = match model.name() {
         "table" if c.energy.is_some() => "energy",
         name => name,
     };
@@ -225,15 +292,15 @@ fn label(c: &Case) -> String {
 /// The stiffness curve of `case` over one mesh cycle with, for an energy case, its two tooth
 /// pairs; the zone means and the mean; and `other`'s curve when given.
 fn stiffness_figure(
-    case: &Case,
-    other: Option<&Case>,
+    curve: &Curve<'_>,
+    other: Option<&Curve<'_>>,
     tvms: Option<&EnergyTvms>,
     n: usize,
     s: &CurveSummary,
 ) -> Figure {
     let d = s.contact_ratio - 1.0;
-    let period = period_of(model_of(case));
-    let (x, y) = exact_curve(model_of(case), (2000.0 / period).ceil() as usize);
+    let period = period_of(curve.model);
+    let (x, y) = exact_curve(curve.model, (2000.0 / period).ceil() as usize);
     let mut fig = Figure::new(
         format!(
             "Mesh stiffness over one mesh cycle, contact ratio ε = {:.4}",
@@ -250,7 +317,7 @@ fn stiffness_figure(
         colour += 1;
         colour - 1
     };
-    let total = Series::line(label(case), x, y).color(next());
+    let total = Series::line(curve.label.clone(), x, y).color(next());
     if let Some(t) = tvms {
         let pair = |p: usize| -> Vec<f64> {
             (0..=n)
@@ -274,8 +341,8 @@ fn stiffness_figure(
     }
     fig = fig.with_series(total); // on top of its pairs
     if let Some(o) = other {
-        let (ox, oy) = exact_curve(model_of(o), 2000);
-        fig = fig.with_series(Series::line(label(o), ox, oy).color(6));
+        let (ox, oy) = exact_curve(o.model, 2000);
+        fig = fig.with_series(Series::line(o.label.clone(), ox, oy).color(6));
     }
     let c = next();
     fig = fig

@@ -36,10 +36,25 @@ pub fn energy_tvms(case: &Case, n: usize) -> Result<Option<EnergyTvms>, String> 
 /// `stiffness.csv` over `n` intervals of one mesh cycle of a pair-format `case`, with the energy
 /// model's tooth-pair curve `tvms` when the case has one.
 pub fn stiffness_csv(case: &Case, tvms: Option<&EnergyTvms>, n: usize) -> String {
-    if let (StiffnessModel::Period(p), Some(t)) = (model_of(case), tvms) {
-        return period_csv(model_of(case), p.period(), t, n);
+    model_csv(model_of(case), tvms, n)
+}
+
+/// [`stiffness_csv`] of a stiffness model: `mesh_fraction` and `k_total` over its period (`n`
+/// intervals per mesh cycle), with the energy model's curve `tvms` when it has one.
+pub fn model_csv(model: &StiffnessModel, tvms: Option<&EnergyTvms>, n: usize) -> String {
+    match (model, tvms) {
+        (StiffnessModel::Period(p), Some(t)) => return period_csv(model, p.period(), t, n),
+        (StiffnessModel::Period(p), None) => {
+            let mut csv = String::from("mesh_fraction,k_total\n");
+            for i in 0..=n * p.period() {
+                let u = i as f64 / n as f64;
+                writeln!(csv, "{u},{:e}", model.stiffness(u)).unwrap();
+            }
+            return csv;
+        }
+        _ => {}
     }
-    let exact_energy = matches!(model_of(case), StiffnessModel::Table(_)) && tvms.is_some();
+    let exact_energy = matches!(model, StiffnessModel::Table(_)) && tvms.is_some();
     let mut csv = String::from("mesh_fraction,k_total");
     if let Some(t) = &tvms {
         if !exact_energy {
@@ -60,7 +75,7 @@ pub fn stiffness_csv(case: &Case, tvms: Option<&EnergyTvms>, n: usize) -> String
         let j = i % n; // u = 1 repeats u = 0
         let k = match &tvms {
             Some(t) if exact_energy => t.k_total[j],
-            _ => model_of(case).stiffness(u - u.floor()),
+            _ => model.stiffness(u - u.floor()),
         };
         write!(csv, "{u},{k:e}").unwrap();
         if let Some(t) = &tvms {
