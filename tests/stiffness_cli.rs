@@ -266,7 +266,7 @@ fn a_drivetrain_mesh_is_drawn_by_name() {
 
     for (mesh, needle) in [
         (None, "--mesh (not given): case \"planetary-train\" is in the drivetrain format"),
-        (Some("stage.rp9"), "--mesh stage.rp9: case \"planetary-train\" has no such mesh; its meshes are: parallel, stage.sp1"),
+        (Some("stage.rp9"), "--mesh stage.rp9: case \"planetary-train\": there is no mesh \"stage.rp9\"; the meshes are: parallel, stage.sp1"),
     ] {
         let out = dir.path().join("refused");
         let mut args = vec!["stiffness", "cases/planetary-train.toml", "--out", out.to_str().unwrap()];

@@ -321,14 +321,18 @@ def modes(case: Union[Case, PathOrText]) -> dict:
     return json.loads(_geardyn.modes(_as_case(case)))
 
 
-def stiffness(case: Union[Case, PathOrText], samples: int = 720) -> dict:
-    """Mesh stiffness over one mesh cycle of a pair-format case (``geardyn stiffness``).
+def stiffness(
+    case: Union[Case, PathOrText], samples: int = 720, mesh: Optional[str] = None
+) -> dict:
+    """Mesh stiffness over one mesh cycle (``geardyn stiffness``).
 
     Returns ``stiffness.csv`` as ``{column: array}``: ``mesh_fraction`` (0 … 1 over one mesh
-    period, ``samples`` + 1 points) and ``k_total`` [N/m]; for the energy model also each tooth
-    pair's stiffness and its compliance parts [N/m] (NaN out of contact).
+    period, ``samples`` + 1 points) and ``k_total`` [N/m]; for a pair-format case with the energy
+    model also each tooth pair's stiffness and its compliance parts [N/m] (NaN out of contact).
+    A drivetrain-format case needs ``mesh``, the name of one of its meshes (``"stage.rp1"``):
+    its stiffness as the integrator sees it (``geardyn stiffness --mesh``).
     """
-    return _geardyn.stiffness(_as_case(case), samples)
+    return _geardyn.stiffness(_as_case(case), samples, mesh)
 
 
 class SteResult:

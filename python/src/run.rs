@@ -7,7 +7,7 @@ use crate::SimulationError;
 use geardyn_core::analysis::modes::modes_json;
 use geardyn_core::analysis::ste::{mesh_names, CaseSte};
 use geardyn_core::case::{CaseFile, CaseFormat};
-use geardyn_core::mesh::cycle::{energy_tvms, stiffness_csv};
+use geardyn_core::mesh::cycle::{energy_tvms, model_csv, stiffness_csv};
 use geardyn_core::output::run_indicators::indicators_json;
 use geardyn_core::output::signal::record_columns;
 use geardyn_core::output::summary::{RunSummary, Signals, Solver};
@@ -173,11 +173,12 @@ pub fn modes(py: Python<'_>, case: &Case) -> PyResult<String> {
 /// `geardyn stiffness`'s `stiffness.csv` of a pair-format case over `samples` intervals of the
 /// mesh cycle, as `{column: array}`.
 #[pyfunction]
-#[pyo3(signature = (case, samples = 720))]
+#[pyo3(signature = (case, samples = 720, mesh = None))]
 pub fn stiffness<'py>(
     py: Python<'py>,
     case: &Case,
     samples: usize,
+    mesh: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(2..=1_000_000).contains(&samples) {
         return Err(case_err(format!(
@@ -185,10 +186,31 @@ pub fn stiffness<'py>(
         )));
     }
     let c = resolve(py, &case.file)?.case;
-    c.pair_for("geardyn.stiffness").map_err(case_err)?;
-    let csv = py
-        .detach(|| energy_tvms(&c, samples).map(|t| stiffness_csv(&c, t.as_ref(), samples)))
-        .map_err(SimulationError::new_err)?;
+    let csv = match (&c.pair, mesh) {
+        (Some(_), None) => py
+            .detach(|| energy_tvms(&c, samples).map(|t| stiffness_csv(&c, t.as_ref(), samples)))
+            .map_err(SimulationError::new_err)?,
+        (Some(_), Some(m)) => {
+            return Err(case_err(format!(
+                "mesh={m:?}: case {:?} is a pair ([mesh]); mesh= names a mesh of a drivetrain-format case",
+                c.name
+            )))
+        }
+        (None, None) => {
+            return Err(case_err(format!(
+                "case {:?} is in the drivetrain format: name the mesh to draw with mesh=, one of: {}",
+                c.name,
+                c.drivetrain.mesh_list()
+            )))
+        }
+        (None, Some(m)) => {
+            let k = c
+                .drivetrain
+                .mesh_named(&m)
+                .map_err(|why| case_err(format!("mesh={m:?}: case {:?}: {why}", c.name)))?;
+            model_csv(&k.stiffness, None, samples)
+        }
+    };
     csv_columns(py, &csv)
 }
 

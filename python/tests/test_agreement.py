@@ -119,6 +119,20 @@ def test_stiffness_equals_the_cli_csv(cli, tmp_path):
     assert len(got["k_total"]) == 65
 
 
+def test_a_drivetrain_mesh_stiffness_equals_the_cli_csv(cli, tmp_path):
+    case = ROOT / "cases" / "planetary-train.toml"
+    cli("stiffness", case, "--mesh", "stage.sp1", "--samples", 64, "--out", tmp_path, "-q")
+    lines = (tmp_path / "stiffness.csv").read_text().splitlines()
+    cols = csv_cells(lines)
+    got = geardyn.stiffness(case, samples=64, mesh="stage.sp1")
+    assert list(got) == ["mesh_fraction", "k_total"]
+    for col, cells in cols.items():
+        assert np.array_equal(bits(got[col]), bits(np.array([float(c) for c in cells]))), col
+    for mesh, needle in [(None, "name the mesh to draw with mesh="), ("stage.sp9", "there is no mesh")]:
+        with pytest.raises(geardyn.CaseError, match=needle):
+            geardyn.stiffness(case, samples=64, mesh=mesh)
+
+
 def test_paper_study_equals_the_cli_study(cli, tmp_path):
     cli("paper", "--out", tmp_path / "cli", "-q")
     study = geardyn.paper(out=tmp_path / "py")

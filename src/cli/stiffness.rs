@@ -69,15 +69,7 @@ pub struct Curve<'c> {
 impl<'c> Curve<'c> {
     /// The pair of a pair-format case (`mesh` = None), or the mesh `mesh` of a drivetrain.
     fn of(case: &'c Case, mesh: Option<&str>) -> Result<Self, CliError> {
-        let names = || {
-            let n: Vec<&str> = case
-                .drivetrain
-                .meshes
-                .iter()
-                .map(|m| m.name.as_str())
-                .collect();
-            n.join(", ")
-        };
+        let names = || case.drivetrain.mesh_list();
         match (&case.pair, mesh) {
             (Some(pair), None) => Ok(Self {
                 model: &pair.stiffness,
@@ -102,21 +94,18 @@ impl<'c> Curve<'c> {
                 ),
             }),
             (None, Some(m)) => {
-                let name = m.strip_prefix("meshes.").unwrap_or(m);
-                let found = case.drivetrain.meshes.iter().find(|k| k.name == name);
-                let k = found.ok_or_else(|| CliError::Flag {
-                    flag: "--mesh",
-                    value: m.to_string(),
-                    reason: format!(
-                        "case {:?} has no such mesh; its meshes are: {}",
-                        case.name,
-                        names()
-                    ),
-                })?;
+                let k = case
+                    .drivetrain
+                    .mesh_named(m)
+                    .map_err(|why| CliError::Flag {
+                        flag: "--mesh",
+                        value: m.to_string(),
+                        reason: format!("case {:?}: {why}", case.name),
+                    })?;
                 Ok(Self {
                     model: &k.stiffness,
                     contact_ratio: k.geometry.contact_ratio,
-                    label: format!("{} {name} ({})", case.name, k.stiffness.name()),
+                    label: format!("{} {} ({})", case.name, k.name, k.stiffness.name()),
                 })
             }
         }

@@ -38,6 +38,24 @@ pub use statics::{StartKind, StaticError};
 use crate::dynamics::GearPair;
 
 impl Drivetrain {
+    /// The mesh called `name` (`parallel`, `stage.rp1`; a leading `meshes.` is allowed), or why
+    /// there is none: the list of the meshes there are.
+    pub fn mesh_named(&self, name: &str) -> Result<&Mesh, String> {
+        let bare = name.strip_prefix("meshes.").unwrap_or(name);
+        self.meshes.iter().find(|m| m.name == bare).ok_or_else(|| {
+            format!(
+                "there is no mesh {name:?}; the meshes are: {}",
+                self.mesh_list()
+            )
+        })
+    }
+
+    /// The meshes' names, comma-separated.
+    pub fn mesh_list(&self) -> String {
+        let names: Vec<&str> = self.meshes.iter().map(|m| m.name.as_str()).collect();
+        names.join(", ")
+    }
+
     /// The pair-format pair as a drivetrain: gears `pinion` and `gear` on their bearings,
     /// one mesh `mesh` along the horizontal centre line, a constant-torque motor `motor` on the
     /// pinion and a constant load `load` (the braking torque T2) on the gear.
