@@ -504,20 +504,12 @@ fn energy_train(extra: &[&str]) -> Case {
 /// against the sun–planet mesh.
 #[test]
 fn energy_planet_meshes_are_the_external_and_internal_potential_energy_models() {
-    use geardyn::mesh::{EnergyInput, EnergyModel, GearBlank, InternalEnergyModel, InternalInput};
+    use geardyn::mesh::{EnergyInput, EnergyModel};
     let case = energy_train(&[]);
     let dt = &case.drivetrain;
     let (m, alpha) = (2e-3, 20f64.to_radians());
     let (zs, zp, zr) = (20u32, 30u32, 80u32);
-    let blank = |teeth, bore| GearBlank {
-        teeth,
-        profile_shift: 0.0,
-        face_width: 0.02,
-        youngs_modulus: 206e9,
-        poissons_ratio: 0.3,
-        bore_diameter: bore,
-        cutter_tip_radius_coefficient: 0.38,
-    };
+    let blank = common::steel_blank;
     let sun = EnergyModel::new(EnergyInput::new(
         blank(zs, 0.02),
         blank(zp, 0.015),
@@ -525,24 +517,7 @@ fn energy_planet_meshes_are_the_external_and_internal_potential_energy_models() 
         alpha,
     ))
     .unwrap();
-    let ring = InternalEnergyModel::new(
-        InternalInput {
-            planet: blank(zp, 0.015),
-            ring: geardyn::mesh::RingBlank {
-                teeth: zr,
-                face_width: 0.02,
-                youngs_modulus: 206e9,
-                poissons_ratio: 0.3,
-            },
-            module: m,
-            pressure_angle: alpha,
-            addendum_coefficient: 1.0,
-            ring_addendum_coefficient: 0.85,
-            dedendum_coefficient: 1.25,
-        },
-        |k| k.into(),
-    )
-    .unwrap();
+    let ring = common::train_ring_mesh();
     let radius = |z: u32| 0.5 * m * z as f64;
     let along = |ra: f64, rb: f64| (ra * ra - rb * rb).sqrt();
     let pb = std::f64::consts::PI * m * alpha.cos();

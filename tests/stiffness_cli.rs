@@ -1,5 +1,7 @@
 //! `geardyn run` and `geardyn stiffness` on the energy-model case, end to end through the binary.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -198,7 +200,6 @@ fn undercut_pinions_compute_with_a_warning() {
 /// not have, the command exits 2 naming the flag and the meshes, and writes nothing.
 #[test]
 fn a_drivetrain_mesh_is_drawn_by_name() {
-    use geardyn::mesh::{GearBlank, InternalEnergyModel, InternalInput, RingBlank};
     let energy = [
         "planetary.stage.ring_mesh_model=\"energy\"",
         "planetary.stage.ring.face_width=0.02",
@@ -221,34 +222,7 @@ fn a_drivetrain_mesh_is_drawn_by_name() {
     let o = geardyn(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("stiffness.png").exists() && out.join("stiffness.svg").exists());
-    let blank = GearBlank {
-        teeth: 30,
-        profile_shift: 0.0,
-        face_width: 0.02,
-        youngs_modulus: 206e9,
-        poissons_ratio: 0.3,
-        bore_diameter: 0.015,
-        cutter_tip_radius_coefficient: 0.38,
-    };
-    let ring = RingBlank {
-        teeth: 80,
-        face_width: 0.02,
-        youngs_modulus: 206e9,
-        poissons_ratio: 0.3,
-    };
-    let model = InternalEnergyModel::new(
-        InternalInput {
-            planet: blank,
-            ring,
-            module: 2e-3,
-            pressure_angle: 20f64.to_radians(),
-            addendum_coefficient: 1.0,
-            ring_addendum_coefficient: 0.85,
-            dedendum_coefficient: 1.25,
-        },
-        |k| k.into(),
-    )
-    .unwrap();
+    let model = common::train_ring_mesh();
     let csv = std::fs::read_to_string(out.join("stiffness.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("mesh_fraction,k_total"));

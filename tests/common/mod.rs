@@ -104,3 +104,39 @@ where
         })
         .collect()
 }
+
+/// A steel blank 20 mm wide with `teeth` and a bore of `bore` [m] (no shift, ρ* = 0.38): the
+/// tooth geometry of `cases/planetary-train.toml`'s members in the energy-model tests.
+pub fn steel_blank(teeth: u32, bore: f64) -> geardyn::mesh::GearBlank {
+    geardyn::mesh::GearBlank {
+        teeth,
+        profile_shift: 0.0,
+        face_width: 0.02,
+        youngs_modulus: 206e9,
+        poissons_ratio: 0.3,
+        bore_diameter: bore,
+        cutter_tip_radius_coefficient: 0.38,
+    }
+}
+
+/// The ring–planet mesh of `cases/planetary-train.toml` (30-tooth planets with 15 mm bores in
+/// an 80-tooth ring, module 2 mm, 20°, steel, 20 mm wide) with the ring's teeth shortened to
+/// h_a = 0.85, built directly from the internal energy model.
+pub fn train_ring_mesh() -> geardyn::mesh::InternalEnergyModel {
+    use geardyn::mesh::{InternalEnergyModel, InternalInput, RingBlank};
+    let input = InternalInput {
+        planet: steel_blank(30, 0.015),
+        ring: RingBlank {
+            teeth: 80,
+            face_width: 0.02,
+            youngs_modulus: 206e9,
+            poissons_ratio: 0.3,
+        },
+        module: 2e-3,
+        pressure_angle: 20f64.to_radians(),
+        addendum_coefficient: 1.0,
+        ring_addendum_coefficient: 0.85,
+        dedendum_coefficient: 1.25,
+    };
+    InternalEnergyModel::new(input, |k| k.into()).unwrap()
+}
