@@ -64,10 +64,12 @@
 //! The record is band-passed to `[f_lo, f_hi]` by zeroing the DFT bins outside the band
 //! (0 < f_lo < f_hi < f_s/2); its Hilbert transform is the inverse DFT of `−i·X_k` on the same
 //! bins; the envelope is `e = √(x_bp² + H{x_bp}²)`, the modulus of the analytic signal. The
-//! envelope minus its mean goes through [`amplitude_spectrum`] with the Hann window, so a
+//! envelope minus its mean goes through
+//! [`amplitude_spectrum`](super::spectrum::amplitude_spectrum) with the Hann window, so a
 //! modulation `m·A·cos(2π f_mod t)` of the envelope reads `m·A` at f_mod when f_mod lies on a
 //! bin, and between 0.849·m·A (half a bin off, the Hann scalloping loss sinc(½)/(1 − ¼)) and
-//! m·A otherwise, as read by [`line_amplitude`] (the largest bin within one bin of f).
+//! m·A otherwise, as read by [`line_amplitude`] (the largest bin within one bin of f). Its four
+//! transforms of the record's length share one planner, which plans that length once each way.
 //!
 //! # References
 //! * Lebold, McClintic, Campbell, Byington & Maynard (2000), "Review of vibration analysis
@@ -83,7 +85,7 @@
 //!   applied to pitting fatigue failure data", NASA TM-105950 (47th Meeting of the Mechanical
 //!   Failure Prevention Group).
 
-use super::spectrum::{amplitude_spectrum, Spectrum, Window};
+use super::spectrum::{amplitude_spectrum_planned, Spectrum, SpectrumPlan, Window};
 use super::{check_finite, check_positive, AnalysisError, SignalStats};
 use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
@@ -260,18 +262,24 @@ pub fn time_synchronous_average_with_points(
     Ok(avg)
 }
 
-/// Forward real DFT of `x` (bins 0 … ⌊n/2⌋).
-fn real_dft(x: &[f64]) -> Vec<Complex<f64>> {
+/// Forward real DFT of `x` (bins 0 … ⌊n/2⌋), planned by `planner`.
+fn real_dft(planner: &mut RealFftPlanner<f64>, x: &[f64]) -> Vec<Complex<f64>> {
     let mut input = x.to_vec();
-    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(x.len());
+    let fft = planner.plan_fft_forward(x.len());
     let mut output = fft.make_output_vec();
     fft.process(&mut input, &mut output)
         .expect("buffers come from the same plan, so their lengths match");
     output
 }
 
-/// Inverse real DFT (normalised by 1/n) of the bins of `spec` for which `keep(k)` holds.
-fn synthesize(spec: &[Complex<f64>], n: usize, keep: impl Fn(usize) -> bool) -> Vec<f64> {
+/// Inverse real DFT (normalised by 1/n) of the bins of `spec` for which `keep(k)` holds,
+/// planned by `planner`.
+fn synthesize(
+    planner: &mut RealFftPlanner<f64>,
+    spec: &[Complex<f64>],
+    n: usize,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<f64> {
     let mut buf: Vec<Complex<f64>> = spec
         .iter()
         .enumerate()
@@ -282,7 +290,7 @@ fn synthesize(spec: &[Complex<f64>], n: usize, keep: impl Fn(usize) -> bool) -> 
     if n % 2 == 0 {
         buf[n / 2].im = 0.0;
     }
-    let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+    let ifft = planner.plan_fft_inverse(n);
     let mut out = ifft.make_output_vec();
     ifft.process(&mut buf, &mut out)
         .expect("buffers come from the same plan and the DC/Nyquist bins are real");
@@ -315,7 +323,7 @@ fn order_spectrum(
             points: tsa.len(),
         });
     }
-    Ok(real_dft(tsa))
+    Ok(real_dft(&mut RealFftPlanner::new(), tsa))
 }
 
 /// Whether shaft order `k` is within `sidebands` orders of a multiple of `mesh_order` (k·z ± m).
@@ -335,7 +343,7 @@ pub fn regular_signal(
     sidebands: usize,
 ) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, sidebands)?;
-    Ok(synthesize(&spec, tsa.len(), |k| {
+    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| {
         is_regular(k, mesh_order, sidebands)
     }))
 }
@@ -350,7 +358,7 @@ pub fn difference_signal(
     sidebands: usize,
 ) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, sidebands)?;
-    Ok(synthesize(&spec, tsa.len(), |k| {
+    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| {
         !is_regular(k, mesh_order, sidebands)
     }))
 }
@@ -361,7 +369,7 @@ pub fn difference_signal(
 /// As [`regular_signal`] with no sidebands (2 ≤ `mesh_order` ≤ N/2).
 pub fn residual_signal(tsa: &[f64], mesh_order: usize) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, 0)?;
-    Ok(synthesize(&spec, tsa.len(), |k| k % mesh_order != 0))
+    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| k % mesh_order != 0))
 }
 
 /// Amplitudes of the mesh harmonics z, 2z, … ≤ N/2 of a TSA, in the unit of the TSA.
@@ -545,7 +553,12 @@ pub fn envelope_spectrum(
     }
     let df = sample_rate / n as f64;
     let in_band = |k: usize| (lo..=hi).contains(&(k as f64 * df));
-    let spec = real_dft(signal);
+    // One planner for the four transforms of the record's length: it keeps the forward and
+    // the inverse plan it makes (a plan depends only on the length and the CPU, so the values
+    // are those of four fresh plans). Planning a length with a large prime factor costs more
+    // than the transform; four plans of it were 4 % of a dataset record's CPU.
+    let mut planner = RealFftPlanner::new();
+    let spec = real_dft(&mut planner, signal);
     if !(0..spec.len()).any(in_band) {
         return Err(IndicatorError::EmptyBand {
             lo,
@@ -553,10 +566,10 @@ pub fn envelope_spectrum(
             bin_width: df,
         });
     }
-    let passed = synthesize(&spec, n, in_band);
+    let passed = synthesize(&mut planner, &spec, n, in_band);
     // −i·(a + ib) = b − ia: the Hilbert transform of the positive-frequency bins.
     let rotated: Vec<Complex<f64>> = spec.iter().map(|z| Complex::new(z.im, -z.re)).collect();
-    let quadrature = synthesize(&rotated, n, in_band);
+    let quadrature = synthesize(&mut planner, &rotated, n, in_band);
     let mut envelope: Vec<f64> = passed
         .iter()
         .zip(&quadrature)
@@ -564,10 +577,12 @@ pub fn envelope_spectrum(
         .collect();
     let mean = envelope.iter().sum::<f64>() / n as f64;
     envelope.iter_mut().for_each(|e| *e -= mean);
-    Ok(amplitude_spectrum(
+    let plan = SpectrumPlan::from_planner(&mut planner, n);
+    Ok(amplitude_spectrum_planned(
         &envelope,
         1.0 / sample_rate,
         Window::Hann,
+        Some(&plan),
     )?)
 }
 

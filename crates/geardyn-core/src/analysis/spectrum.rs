@@ -32,7 +32,12 @@ pub struct SpectrumPlan(Arc<dyn RealToComplex<f64>>);
 impl SpectrumPlan {
     /// The plan of a forward transform of `n` samples.
     pub fn new(n: usize) -> Self {
-        Self(RealFftPlanner::<f64>::new().plan_fft_forward(n))
+        Self::from_planner(&mut RealFftPlanner::new(), n)
+    }
+
+    /// The plan of `n` samples that `planner` makes (or has kept from an earlier request).
+    pub fn from_planner(planner: &mut RealFftPlanner<f64>, n: usize) -> Self {
+        Self(planner.plan_fft_forward(n))
     }
 
     /// The number of samples it transforms.
