@@ -343,9 +343,12 @@ pub fn regular_signal(
     sidebands: usize,
 ) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, sidebands)?;
-    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| {
-        is_regular(k, mesh_order, sidebands)
-    }))
+    Ok(synthesize(
+        &mut RealFftPlanner::new(),
+        &spec,
+        tsa.len(),
+        |k| is_regular(k, mesh_order, sidebands),
+    ))
 }
 
 /// Difference signal: the TSA minus its [`regular_signal`].
@@ -358,9 +361,12 @@ pub fn difference_signal(
     sidebands: usize,
 ) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, sidebands)?;
-    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| {
-        !is_regular(k, mesh_order, sidebands)
-    }))
+    Ok(synthesize(
+        &mut RealFftPlanner::new(),
+        &spec,
+        tsa.len(),
+        |k| !is_regular(k, mesh_order, sidebands),
+    ))
 }
 
 /// Residual signal: the TSA without its mean and its mesh harmonics k·z (k ≥ 1).
@@ -369,7 +375,12 @@ pub fn difference_signal(
 /// As [`regular_signal`] with no sidebands (2 ≤ `mesh_order` ≤ N/2).
 pub fn residual_signal(tsa: &[f64], mesh_order: usize) -> Result<Vec<f64>, IndicatorError> {
     let spec = order_spectrum(tsa, mesh_order, 0)?;
-    Ok(synthesize(&mut RealFftPlanner::new(), &spec, tsa.len(), |k| k % mesh_order != 0))
+    Ok(synthesize(
+        &mut RealFftPlanner::new(),
+        &spec,
+        tsa.len(),
+        |k| k % mesh_order != 0,
+    ))
 }
 
 /// Amplitudes of the mesh harmonics z, 2z, … ≤ N/2 of a TSA, in the unit of the TSA.
