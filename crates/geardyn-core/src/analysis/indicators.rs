@@ -567,7 +567,8 @@ pub fn envelope_spectrum(
     // One planner for the four transforms of the record's length: it keeps the forward and
     // the inverse plan it makes (a plan depends only on the length and the CPU, so the values
     // are those of four fresh plans). Planning a length with a large prime factor costs more
-    // than the transform; four plans of it were 4 % of a dataset record's CPU.
+    // than the transform: the indicators' nine plans were 4.2 % of a dataset record's
+    // instructions (callgrind), and sharing this planner saves half of that.
     let mut planner = RealFftPlanner::new();
     let spec = real_dft(&mut planner, signal);
     if !(0..spec.len()).any(in_band) {
