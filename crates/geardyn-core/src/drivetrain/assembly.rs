@@ -607,21 +607,40 @@ impl Assembly {
     /// the state is in: ẍ, ÿ of a gear centre; for an angle, the acceleration of its deviation
     /// from the nominal rotation. One evaluation of the right-hand side.
     pub fn accelerations(&self, t: f64, y: &[f64]) -> Vec<f64> {
-        let mut state = [0.0; MAX_STATES];
-        state[..self.n_states].copy_from_slice(&y[..self.n_states]);
-        let mut dy = [0.0; MAX_STATES];
-        self.derivatives_into::<MAX_STATES>(t, &state, &self.modes_at(t, y), &mut dy);
-        dy[self.n_dof..2 * self.n_dof].to_vec()
+        self.state_rate(t, y)[self.n_dof..2 * self.n_dof].to_vec()
     }
 
     /// The rate of the whole state at `(t, y)` (velocities, accelerations, PI integral rates),
     /// in the contact modes the state is in: one evaluation of the right-hand side.
     pub fn state_rate(&self, t: f64, y: &[f64]) -> Vec<f64> {
-        let mut state = [0.0; MAX_STATES];
-        state[..self.n_states].copy_from_slice(&y[..self.n_states]);
-        let mut dy = [0.0; MAX_STATES];
-        self.derivatives_into::<MAX_STATES>(t, &state, &self.modes_at(t, y), &mut dy);
-        dy[..self.n_states].to_vec()
+        let mut out = vec![0.0; self.n_states];
+        self.state_rate_into(t, y, &mut out);
+        out
+    }
+
+    /// [`Self::state_rate`] into `out` (length n_states), for a caller that evaluates it at
+    /// every sample and keeps the buffer. The right-hand side runs on state arrays of the
+    /// smallest of 16, 32 and [`MAX_STATES`] entries that holds the state (it reads and writes
+    /// only the first n_states, so the values are the same at any size), which spares the
+    /// zeroing and copying of 128-entry arrays at each call.
+    pub fn state_rate_into(&self, t: f64, y: &[f64], out: &mut [f64]) {
+        assert_eq!(out.len(), self.n_states, "rate buffer of the wrong length");
+        let modes = self.modes_at(t, y);
+        match self.n_states {
+            0..=16 => self.rate_in::<16>(t, y, &modes, out),
+            17..=32 => self.rate_in::<32>(t, y, &modes, out),
+            _ => self.rate_in::<MAX_STATES>(t, y, &modes, out),
+        }
+    }
+
+    /// One evaluation of the right-hand side on state arrays of `N` ≥ n_states entries.
+    fn rate_in<const N: usize>(&self, t: f64, y: &[f64], modes: &Modes, out: &mut [f64]) {
+        let n = self.n_states;
+        let mut state = [0.0; N];
+        state[..n].copy_from_slice(&y[..n]);
+        let mut dy = [0.0; N];
+        self.derivatives_into::<N>(t, &state, modes, &mut dy);
+        out.copy_from_slice(&dy[..n]);
     }
 
     /// Acceleration (ẍ, ÿ) of the centre of gear body `i` [m/s²]; zero without bearings.
@@ -663,21 +682,20 @@ impl Assembly {
     /// The discrete modes that state `y` at `t` is in.
     pub fn modes_at(&self, t: f64, y: &[f64]) -> Modes {
         assert!(y.len() >= self.n_states, "state of the wrong length");
-        let modes: Vec<MeshMode> = self
-            .meshes
-            .iter()
-            .map(|m| {
-                let segment = self.segment_at_position(m, self.mesh_position(m, t, y));
-                if m.pairs.is_some() {
-                    return self.pair_mode(m, None, segment, t, y);
-                }
+        let mut modes = Modes::from_slice(&[]);
+        modes.len = self.meshes.len() as u8;
+        for (mode, m) in modes.meshes.iter_mut().zip(&self.meshes) {
+            let segment = self.segment_at_position(m, self.mesh_position(m, t, y));
+            *mode = if m.pairs.is_some() {
+                self.pair_mode(m, None, segment, t, y)
+            } else {
                 m.mode(
                     Contact::of(self.deflection_at(m, t, y), self.clearance(m, t)[0]),
                     segment,
                 )
-            })
-            .collect();
-        Modes::from_slice(&modes)
+            };
+        }
+        modes
     }
 }
 

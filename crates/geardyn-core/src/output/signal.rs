@@ -225,6 +225,8 @@ struct HousingColumn {
     body: usize,
     direction: (f64, f64),
     filter: HousingFilter,
+    /// The state's rate at the current sample (scratch, n_states long).
+    rate: Vec<f64>,
 }
 
 /// Completes rows in sample order: the housing column, then the noise.
@@ -248,6 +250,7 @@ impl SignalChain {
                 body: h.body,
                 direction: (h.direction.cos(), h.direction.sin()),
                 filter: HousingFilter::new(&h.modes, dt),
+                rate: vec![0.0; sim.assembly.n_states],
             })
         });
         let noisy: Vec<usize> = match settings.noise {
@@ -277,7 +280,8 @@ impl SignalChain {
             let (c, d) = h.direction;
             let (fx, fy) = a.bearing_force(h.body, s.state);
             // The bearing force is linear in the state: its rate is the force of the state's rate.
-            let (rx, ry) = a.bearing_force(h.body, &a.state_rate(s.t, s.state));
+            a.state_rate_into(s.t, s.state, &mut h.rate);
+            let (rx, ry) = a.bearing_force(h.body, &h.rate);
             row[h.column] = h.filter.next(fx * c + fy * d, rx * c + ry * d);
         }
         if let Some(noise) = &mut self.noise {
