@@ -1772,3 +1772,46 @@ fn drivetrain_gear_fault_arrays_act_on_their_energy_mesh() {
     }
     round_trip(&f);
 }
+
+/// `Assembly::state_rate` runs the right-hand side on the smallest of 16, 32 and MAX_STATES
+/// entries that holds the state: at states around the static state of every case file (12 to
+/// 58 states), its values are bit for bit those on MAX_STATES-entry arrays.
+#[test]
+fn state_rate_is_the_same_at_every_array_size() {
+    use crate::drivetrain::MAX_STATES;
+    let planetary = (
+        "cases/planetary-train.toml",
+        include_str!("../../../../cases/planetary-train.toml"),
+    );
+    let mut sizes = Vec::new();
+    for (source, text) in CASE_FILES.iter().chain([&planetary]) {
+        let case = CaseFile::parse(text, source).unwrap().resolve().unwrap();
+        let a = case.assembly().unwrap();
+        let n = a.n_states;
+        sizes.push(n);
+        let y0 = a.static_state().unwrap();
+        for j in 0..20 {
+            // Coordinates and rates nudged off the static state by a few parts in 1e6.
+            let y: Vec<f64> = (0..n)
+                .map(|i| {
+                    y0[i] + 1e-6 * (((i * 7 + j * 13) % 11) as f64 - 5.0) * (1.0 + y0[i].abs())
+                })
+                .collect();
+            let t = 1e-4 * j as f64;
+            let mut padded = [0.0; MAX_STATES];
+            padded[..n].copy_from_slice(&y);
+            let mut want = [0.0; MAX_STATES];
+            a.derivatives_into::<MAX_STATES>(t, &padded, &a.modes_at(t, &y), &mut want);
+            let got = a.state_rate(t, &y);
+            assert_eq!(
+                got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                want[..n].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{source} at state {j}"
+            );
+        }
+    }
+    // The cases reach each of the three array sizes.
+    assert!(sizes.iter().any(|&n| n <= 16), "{sizes:?}");
+    assert!(sizes.iter().any(|&n| (17..=32).contains(&n)), "{sizes:?}");
+    assert!(sizes.iter().any(|&n| n > 32), "{sizes:?}");
+}
