@@ -1131,6 +1131,14 @@ mod tests {
         (a - b).abs() / b.abs()
     }
 
+    /// Every component of `got` within `tol` of `want`'s, relative; `what` names the case.
+    fn assert_each_within(got: &[f64], want: &[f64], tol: f64, what: &str) {
+        assert_eq!(got.len(), want.len(), "{what}");
+        for (j, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!(rel(*g, *w) < tol, "{what}: component {j}: {g} vs {w}");
+        }
+    }
+
     /// s_Fn/2 of ISO 6336-3's closed form ([`crate::mesh::root`]'s test of the critical section)
     /// for a standard tooth (x = 0) cut by the ISO 53 rack (ρ_fP = 0.38·m) [m].
     fn iso_critical_half_thickness(z: u32, m: f64) -> f64 {
@@ -1307,15 +1315,8 @@ mod tests {
                 let el = t.youngs_modulus * t.face_width;
                 let want = independent_compliance(t, module, 1.25, roll);
                 let got = [1.0 / k.bending, 1.0 / k.shear, 1.0 / k.axial].map(|c| c * el);
-                for j in 0..3 {
-                    assert!(
-                        rel(got[j], want[j]) < 1e-5,
-                        "z = {}, roll {roll}: component {j}: {} vs {}",
-                        t.teeth,
-                        got[j],
-                        want[j]
-                    );
-                }
+                let what = format!("z = {}, roll {roll}", t.teeth);
+                assert_each_within(&got, &want, 1e-5, &what);
             }
         }
     }
@@ -1379,15 +1380,8 @@ mod tests {
                             .into_iter()
                             .fold([0.0; 2], |s, v| [s[0] + v[0], s[1] + v[1]]);
                         let got = t.involute_integrals(a1, c1, &tables);
-                        for k in 0..2 {
-                            assert!(
-                                rel(got[k], want[k]) < 1e-13,
-                                "z = {}, depth {depth}, roll {roll}, integral {k}: {} vs {}",
-                                t.teeth,
-                                got[k],
-                                want[k]
-                            );
-                        }
+                        let what = format!("z = {}, depth {depth}, roll {roll}", t.teeth);
+                        assert_each_within(&got, &want, 1e-13, &what);
                     }
                 }
             }
@@ -1419,15 +1413,8 @@ mod tests {
                     let el = t.youngs_modulus * t.face_width;
                     let want = independent_cracked_compliance(t, 2.5e-3, 1.25, roll, [hc, hq]);
                     let got = [1.0 / k.bending, 1.0 / k.shear, 1.0 / k.axial].map(|c| c * el);
-                    for j in 0..3 {
-                        assert!(
-                            rel(got[j], want[j]) < 2e-4,
-                            "z = {}, crack {frac}, roll {roll}: component {j}: {} vs {}",
-                            t.teeth,
-                            got[j],
-                            want[j]
-                        );
-                    }
+                    let what = format!("z = {}, crack {frac}, roll {roll}", t.teeth);
+                    assert_each_within(&got, &want, 2e-4, &what);
                 }
             }
         }
