@@ -83,7 +83,7 @@ fn simulate(
     let analysis =
         analyse_run(&sim, &rec, test).map_err(|e| format!("cannot analyse the run: {e}"))?;
     let signals = Signals::of(&sim, &rec, case.pair.is_some());
-    let solver = Solver::of(&case, &end, wall);
+    let solver = Solver::of(&sim, &end, wall);
     let summary = RunSummary::new(
         &case,
         file.source(),

@@ -130,11 +130,14 @@ fn run_streaming<R, S: Send>(
     let count = sim.grid(0.0).count;
     let (tx, rx) = channels();
     let (kept_tx, kept) = std::sync::mpsc::sync_channel(1);
-    let rx = rx
-        .keeping(keep, count, kept_tx)
-        .with_signals(SignalChain::of(sim, columns));
+    let chain = SignalChain::of(sim, columns);
+    let text_here = format == Format::Csv && chain.is_empty();
+    let rx = rx.keeping(keep, count, kept_tx).with_signals(chain);
     let (room_tx, room) = std::sync::mpsc::sync_channel(1);
     let mut sink = StreamRecorder::new(&sim.assembly, columns, count, tx).with_room(room);
+    if text_here {
+        sink = sink.formatting_csv();
+    }
     let started = Instant::now();
     let (end, wall, post, written) = std::thread::scope(|s| {
         let (side_tx, side_rx) = std::sync::mpsc::sync_channel(1);
@@ -297,7 +300,7 @@ pub(super) fn execute(args: &Args) -> Result<(), CliError> {
             let summary = s.spawn(|| {
                 let stats = steady_stats(&sim, rec, test);
                 let signals = signals(&case, &sim, rec, kept);
-                let solver = Solver::of(&case, end, wall);
+                let solver = Solver::of(&sim, end, wall);
                 let summary =
                     RunSummary::new(&case, file.source(), &resolved, &sim, rec, &signals, solver);
                 (summary, stats)

@@ -149,11 +149,21 @@ impl Simulation {
         Self::of(Assembly::of_pair(pair), settings, start)
     }
 
-    /// Prepares a run of an assembled drivetrain.
+    /// Prepares a run of an assembled drivetrain. [`Method::Auto`](crate::dynamics::Method::Auto)
+    /// becomes the exact method when the drivetrain is linear between switches
+    /// ([`Assembly::linear_between_switches`]), else Dormand–Prince.
     pub fn of(assembly: Assembly, settings: &SimulationSettings, start: StartKind) -> Self {
+        let mut settings = settings.clone();
+        if settings.method == crate::dynamics::Method::Auto {
+            settings.method = if assembly.linear_between_switches() {
+                crate::dynamics::Method::Exact
+            } else {
+                crate::dynamics::Method::Dopri5
+            };
+        }
         Self {
             assembly,
-            settings: settings.clone(),
+            settings,
             start,
         }
     }
@@ -246,15 +256,18 @@ impl Simulation {
     pub fn options(&self, first_step: Option<f64>) -> Options {
         let tm = self.mesh_period();
         let method = match self.settings.method {
-            crate::dynamics::Method::Dopri5 => integrator::Method::Dopri5 {
-                rtol: self.settings.rtol,
-                atol: self.settings.atol,
-            },
+            crate::dynamics::Method::Dopri5 | crate::dynamics::Method::Auto => {
+                integrator::Method::Dopri5 {
+                    rtol: self.settings.rtol,
+                    atol: self.settings.atol,
+                }
+            }
             crate::dynamics::Method::Rk4 {
                 steps_per_mesh_period,
             } => integrator::Method::Rk4 {
                 h: tm / steps_per_mesh_period as f64,
             },
+            crate::dynamics::Method::Exact => integrator::Method::Exact,
         };
         Options {
             method,

@@ -161,11 +161,17 @@ impl Case {
                 expected: "a motor: a time response needs a driving speed; a planetary set without one has natural modes only (geardyn modes)".into(),
             });
         }
-        Ok(Simulation::of(
-            self.assembly()?,
-            &self.simulation,
-            self.start,
-        ))
+        let assembly = self.assembly()?;
+        if self.simulation.method == crate::dynamics::Method::Exact {
+            if let Err(why) = assembly.linearity() {
+                return Err(CaseError::NotAllowed {
+                    key: "simulation.method".into(),
+                    value: "\"exact\"".into(),
+                    rule: format!("\"exact\" needs a case that is linear between switches, and {why}; use \"dopri5\", or \"auto\" (exact where it applies)"),
+                });
+            }
+        }
+        Ok(Simulation::of(assembly, &self.simulation, self.start))
     }
 
     /// Nominal mesh period of the output grid's mesh T_m [s] (the pair's 2π/(z1·ω1)).

@@ -628,6 +628,8 @@ pub(super) fn settings(
     let rk4_steps = r.integer_def(s, "rk4_steps_per_mesh_period")? as u32;
     let method = match method {
         "dopri5" => Method::Dopri5,
+        "exact" => Method::Exact,
+        "auto" => Method::Auto,
         _ => Method::Rk4 {
             steps_per_mesh_period: rk4_steps,
         },

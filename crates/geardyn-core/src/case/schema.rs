@@ -1042,9 +1042,9 @@ pub const KEYS: &[KeyDef] = &[
     key(
         "method",
         "-",
-        Kind::Choice(&["dopri5", "rk4"]),
+        Kind::Choice(&["dopri5", "rk4", "exact", "auto"]),
         Default::Text("dopri5"),
-        "the integration method",
+        "the integration method (\"exact\": each mode's matrix exponential, for a case linear between switches; \"auto\": exact where it applies, else dopri5)",
     )
     .at("simulation"),
     key(

@@ -1815,3 +1815,82 @@ fn state_rate_is_the_same_at_every_array_size() {
     assert!(sizes.iter().any(|&n| (17..=32).contains(&n)), "{sizes:?}");
     assert!(sizes.iter().any(|&n| n > 32), "{sizes:?}");
 }
+
+/// DTE of the paper case with `sets` on a short window, and the run's statistics.
+fn paper_dte(sets: &[&str]) -> (Vec<f64>, crate::integrator::Statistics, Method) {
+    let mut file = CaseFile::paper();
+    for s in ["simulation.transient=0.01", "simulation.duration=0.01"]
+        .iter()
+        .chain(sets)
+    {
+        file.set(s).unwrap();
+    }
+    let sim = file.resolve().unwrap().simulation().unwrap();
+    let mut rec = crate::simulation::Recorder::with_capacity(0);
+    let end = sim.run(&mut rec).unwrap();
+    (rec.dte(), end.statistics, sim.settings.method)
+}
+
+fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The paper's pair at ρ = 0 is linear between switches: the exact method's DTE equals
+/// Dormand–Prince at rtol 1e-12 (atol 1e-17 m) to 1e-15 m — a thousandth of the default
+/// tolerances' error — in contact (3000 rpm) and with a separation and re-engagement in every
+/// mesh period (25 000 rpm, on the separating branch above the backlash-softened resonance),
+/// where the located crossings are the same in number.
+#[test]
+fn exact_method_equals_tight_dormand_prince_on_the_paper_pair() {
+    for speed in ["load.input_speed_rpm=3000", "load.input_speed_rpm=25000"] {
+        let (exact, st_exact, m) = paper_dte(&[speed, "simulation.method=exact"]);
+        assert_eq!(m, Method::Exact);
+        let tight = ["simulation.rtol=1e-12", "simulation.atol=1e-17"];
+        let (reference, st_ref, _) = paper_dte(&[speed, tight[0], tight[1]]);
+        let (default, _, _) = paper_dte(&[speed]);
+        let err = max_difference(&exact, &reference);
+        let err_default = max_difference(&default, &reference);
+        assert!(err < 1e-15, "{speed}: exact {err:e}");
+        assert!(
+            err < 1e-3 * err_default,
+            "{speed}: {err:e} vs {err_default:e}"
+        );
+        assert_eq!(st_exact.events_located, st_ref.events_located, "{speed}");
+        assert_eq!(st_exact.rejected_steps, 0);
+    }
+    let (_, st, _) = paper_dte(&["load.input_speed_rpm=25000", "simulation.method=exact"]);
+    assert!(st.events_located >= 90, "{st:?}"); // 2 per mesh period over 96 periods
+}
+
+/// `simulation.method = "exact"` on a case that is not linear between switches is refused,
+/// naming the key and the reason; `"auto"` takes the exact method where it applies.
+#[test]
+fn exact_needs_a_linear_case_and_auto_takes_it_where_it_applies() {
+    let mut file = CaseFile::paper();
+    file.set("simulation.method=exact").unwrap();
+    file.set("pinion.eccentricity=3e-3").unwrap();
+    let err = file.resolve().unwrap().simulation().unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("simulation.method") && text.contains("eccentricity"),
+        "{text}"
+    );
+    for (sets, want) in [
+        (vec![], Method::Exact),
+        (vec!["pinion.eccentricity=3e-3"], Method::Dopri5),
+        (vec!["mesh.phase=angle"], Method::Dopri5),
+        (vec!["mesh.model=constant"], Method::Exact),
+    ] {
+        let mut file = CaseFile::paper();
+        file.set("simulation.method=auto").unwrap();
+        for s in &sets {
+            file.set(s).unwrap();
+        }
+        let sim = file.resolve().unwrap().simulation().unwrap();
+        assert_eq!(sim.settings.method, want, "{sets:?}");
+    }
+}

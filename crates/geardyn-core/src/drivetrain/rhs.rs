@@ -958,6 +958,63 @@ impl Assembly {
     }
 }
 
+impl Assembly {
+    /// True when the right-hand side is linear with constant coefficients in every mode, so
+    /// that [`crate::integrator::Method::Exact`] applies: every mesh's stiffness is a constant
+    /// or rectangular wave driven by time, without runout or tooth pairs; no gear is eccentric
+    /// or held at a prescribed speed; the reference is not ramped; every motor and load torque
+    /// is constant; no planetary member turns a frame. Shafts, rotors and planet bearings are
+    /// linear springs and masses and may be there.
+    pub fn linear_between_switches(&self) -> bool {
+        self.linearity().is_ok()
+    }
+
+    /// [`Self::linear_between_switches`], or the first reason why not (a phrase naming the
+    /// keys that make it so).
+    pub fn linearity(&self) -> Result<(), &'static str> {
+        let why = if self.bodies.iter().any(|b| b.rho != 0.0) {
+            "a gear has mass eccentricity (eccentricity ≠ 0: the inertia terms turn with the gear)"
+        } else if self.bodies.iter().any(|b| b.prescribed) || !self.lateral.is_empty() {
+            "a gear is held at a prescribed speed"
+        } else if self.meshes.iter().any(|m| !m.piecewise_constant) {
+            "a mesh's stiffness varies inside a segment (mesh.model is not \"constant\" or \"rectangular\", or a tooth fault or error makes it vary)"
+        } else if self.meshes.iter().any(|m| m.angle_phased) {
+            "a mesh's stiffness follows the pinion's actual angle (mesh.phase = \"angle\")"
+        } else if self.meshes.iter().any(|m| m.runout.is_some()) {
+            "a gear has runout (its kinematic error is a function of time)"
+        } else if self.meshes.iter().any(|m| m.pairs.is_some()) {
+            "a mesh has tooth-pair contact"
+        } else if self.ramped {
+            "the speed is ramped or fluctuates"
+        } else if !(self.varying_motors.is_empty() && self.varying_loads.is_empty()) {
+            "a motor or load torque depends on time or speed"
+        } else if !self.frames.is_empty() {
+            "a planetary carrier turns (turning-frame terms)"
+        } else {
+            return Ok(());
+        };
+        Err(why)
+    }
+
+    /// The name of the linear field of `modes` (each mesh's contact and stiffness level, hashed
+    /// FNV-1a), when the assembly is [`Self::linear_between_switches`].
+    fn linear_mode_key(&self, modes: &Modes) -> Option<u64> {
+        if !self.linear_between_switches() {
+            return None;
+        }
+        let mut key: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut mix = |v: u64| {
+            key ^= v;
+            key = key.wrapping_mul(0x0000_0100_0000_01b3);
+        };
+        for mode in modes.meshes() {
+            mix(mode.contact.code() as u64);
+            mix(mode.segment.constant_stiffness.to_bits());
+        }
+        Some(key)
+    }
+}
+
 impl<const N: usize> HybridSystem<N> for Assembly {
     type Mode = Modes;
 
@@ -995,6 +1052,10 @@ impl<const N: usize> HybridSystem<N> for Assembly {
     #[inline(always)]
     fn guards_are_affine(&self, _modes: &Modes) -> bool {
         self.affine_guards
+    }
+
+    fn linear_key(&self, modes: &Modes) -> Option<u64> {
+        self.linear_mode_key(modes)
     }
 
     fn mode_after_guard(&self, which: usize, t: f64, y: &[f64; N], modes: &Modes) -> Modes {
@@ -1143,6 +1204,10 @@ impl<const N: usize, const M: usize, const P: usize, const L: usize> HybridSyste
 
     fn mode_after_guard(&self, which: usize, t: f64, y: &[f64; N], modes: &Modes) -> Modes {
         HybridSystem::<N>::mode_after_guard(self.assembly, which, t, y, modes)
+    }
+
+    fn linear_key(&self, modes: &Modes) -> Option<u64> {
+        self.assembly.linear_mode_key(modes)
     }
 
     fn absolute_tolerance(&self, atol: f64) -> [f64; N] {

@@ -141,6 +141,12 @@ pub enum Method {
         /// Steps per mesh period [-].
         steps_per_mesh_period: u32,
     },
+    /// Exact propagation between stops by each mode's matrix exponential, for cases linear
+    /// between switches (docs/model.md §7).
+    Exact,
+    /// [`Method::Exact`] where the case is linear between switches, else [`Method::Dopri5`]
+    /// (decided when the simulation is prepared, [`crate::simulation::Simulation::of`]).
+    Auto,
 }
 
 /// Settings of one run (`[simulation]`).

@@ -81,6 +81,7 @@
 //! here. What was measured is the comparison with SciPy: see `bench/` and the README.
 
 mod events;
+mod exact;
 mod stepper;
 mod tableau;
 
@@ -148,6 +149,14 @@ pub trait HybridSystem<const N: usize> {
     fn relative_scale_cap(&self) -> [f64; N] {
         [f64::INFINITY; N]
     }
+
+    /// A name for the vector field of `mode` when it is linear: `Some(key)` when in `mode` the
+    /// right-hand side is f(t, y) = A·y + b with A and b constant (independent of t), the same
+    /// A and b for every mode with the same key, and the guards are affine in y and independent
+    /// of t. [`Method::Exact`] needs it of every mode it meets. The default, `None`: not linear.
+    fn linear_key(&self, _mode: &Self::Mode) -> Option<u64> {
+        None
+    }
 }
 
 /// Integration method and its step control.
@@ -171,6 +180,10 @@ pub enum Method {
         /// Step [s].
         h: f64,
     },
+    /// Exact propagation between stops by the matrix exponential of each mode's linear field
+    /// (`exact.rs`), for systems whose every mode has a [`HybridSystem::linear_key`]; run by
+    /// [`integrate`], not by a [`Stepper`].
+    Exact,
 }
 
 /// Work done by one integration.
@@ -221,6 +234,13 @@ pub enum IntegrationError {
     /// The state became NaN or infinite.
     #[error("the state became non-finite at t = {time:.9e} s (the response diverged)")]
     NonFiniteState {
+        /// Time reached [s].
+        time: f64,
+    },
+    /// The exact method met a mode whose right-hand side is not linear with constant
+    /// coefficients.
+    #[error("the exact method met a mode that is not linear with constant coefficients at t = {time:.9e} s (use simulation.method = \"dopri5\")")]
+    NotLinear {
         /// Time reached [s].
         time: f64,
     },
@@ -289,6 +309,9 @@ where
     S: HybridSystem<N>,
     O: Observer<N, S::Mode>,
 {
+    if options.method == Method::Exact {
+        return exact::drive(system, options, t0, y0, mode0, t_end, observer, stats);
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.

@@ -328,6 +328,9 @@ impl<'a, S: HybridSystem<N>, const N: usize> Stepper<'a, S, N> {
                 None => tol.initial_step(system, t0, &y0, &f, &mode0, max_step, &mut stats),
             },
             Method::Dopri5Fixed { h } | Method::Rk4 { h } => h,
+            Method::Exact => {
+                panic!("the stepper runs the Runge–Kutta methods; integrate runs Method::Exact")
+            }
         };
         Ok(Self {
             system,

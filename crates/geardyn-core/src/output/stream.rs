@@ -12,9 +12,12 @@
 //! integrating thread is the run's critical path, and evaluating the paper case's 22 columns
 //! there took ~1 ms of its run. But formatting them too, the writer is the slower of the two
 //! over the kept window; so when [`LAG`] or more blocks are still with the writer, the
-//! integrating thread evaluates the columns of the block it sends. The values are the same
-//! functions of the same samples either way, so the file is too, to the byte (the signal
-//! chain, which has a state, always runs on the writer, in sample order).
+//! integrating thread evaluates the columns of the block it sends, and from [`TEXT_LAG`] on it
+//! formats the block's CSV text too (when no signal chain completes the rows): an integration
+//! much faster than the formatting (the exact method's) then shares the formatting with the
+//! writer instead of waiting for it. The values and the text are the same functions of the
+//! same samples either way, so the file is too, to the byte (the signal chain, which has a
+//! state, always runs on the writer, in sample order).
 //!
 //! The few blocks in use stay in the cache and are faulted in once, instead of a vector for the
 //! whole window that the integrating thread would fault in page by page; the integrator never
@@ -45,6 +48,10 @@ pub const QUEUE: usize = 64;
 /// Blocks with the writer from which on the integrating thread evaluates the columns of the
 /// blocks it sends (see the module docs).
 pub const LAG: usize = 2;
+
+/// Blocks with the writer from which on the integrating thread also formats the CSV text of
+/// the blocks it sends, when no signal chain completes the rows (see the module docs).
+pub const TEXT_LAG: usize = 3;
 
 /// Bytes buffered by the writer before each write to the file.
 const WRITE_CHUNK: usize = 1 << 17;
@@ -102,6 +109,8 @@ pub struct Block {
     samples: Vec<f64>,
     /// Their rows of column values, if evaluated before sending (else empty).
     values: Vec<f64>,
+    /// Their CSV text, if formatted before sending (else empty).
+    text: Vec<u8>,
 }
 
 /// The integrator's ends of the two channels: full blocks to the writer, empty ones back.
@@ -194,6 +203,8 @@ pub struct StreamRecorder<'a> {
     spare: Vec<Block>,
     /// From how many blocks with the writer the columns are evaluated here ([`LAG`]).
     lag: usize,
+    /// Which columns are integers, when the CSV text may be formatted here ([`TEXT_LAG`]).
+    text_columns: Option<Vec<bool>>,
     evaluator: Evaluator<'a>,
     /// Where the record's arrays may come from, made ahead on the writer's thread.
     room: Option<Receiver<RecordRoom>>,
@@ -216,7 +227,7 @@ impl<'a> StreamRecorder<'a> {
             width,
             current: Block {
                 samples: vec![0.0; BLOCK * width],
-                values: Vec::new(),
+                ..Block::default()
             },
             filled: 0,
             delivered: 0,
@@ -224,6 +235,7 @@ impl<'a> StreamRecorder<'a> {
             with_writer: 0,
             spare: Vec::new(),
             lag: LAG,
+            text_columns: None,
             evaluator: Evaluator {
                 layout,
                 assembly,
@@ -238,6 +250,14 @@ impl<'a> StreamRecorder<'a> {
     /// (0: always, `usize::MAX`: never) instead of [`LAG`].
     pub fn with_lag(mut self, lag: usize) -> Self {
         self.lag = lag;
+        self
+    }
+
+    /// Also formats the CSV text of the blocks it sends from [`TEXT_LAG`] blocks with the
+    /// writer on. Only for a CSV writer without a signal chain (whose rows are complete once
+    /// evaluated).
+    pub fn formatting_csv(mut self) -> Self {
+        self.text_columns = Some(self.evaluator.columns.integer_columns());
         self
     }
 
@@ -270,6 +290,7 @@ impl<'a> StreamRecorder<'a> {
         let mut next = self.spare.pop().unwrap_or_default();
         next.samples.resize(BLOCK * self.width, 0.0);
         next.values.clear();
+        next.text.clear();
         let mut done = std::mem::replace(&mut self.current, next);
         done.samples.truncate(self.filled * self.width);
         self.filled = 0;
@@ -279,6 +300,12 @@ impl<'a> StreamRecorder<'a> {
         if self.with_writer >= self.lag {
             self.evaluator
                 .evaluate(&done.samples, &mut done.values, None);
+            let text = self.text_columns.as_ref();
+            if let Some(ints) = text.filter(|_| self.with_writer >= TEXT_LAG) {
+                let mut cells = CsvCells::from_buffer(std::mem::take(&mut done.text));
+                csv_rows(&mut cells, &done.values, ints);
+                done.text = cells.buf;
+            }
         }
         if ch.tx.send(done).is_err() {
             // The writer stopped (an I/O error it reports when joined): stop sending.
@@ -364,17 +391,12 @@ pub fn write_stream(
             for mut block in rx {
                 values_of(&mut block);
                 keep.add(&block.values, width);
-                for row in block.values.chunks(width) {
-                    for (v, &int) in row.iter().zip(&ints) {
-                        if int {
-                            cells.int(*v as i64);
-                        } else {
-                            cells.num(*v);
-                        }
-                    }
-                    cells.end_row();
-                    flush_if_full(&mut w, &mut cells.buf)?;
+                if block.text.is_empty() {
+                    csv_rows(&mut cells, &block.values, &ints);
+                } else {
+                    cells.buf.extend_from_slice(&block.text);
                 }
+                flush_if_full(&mut w, &mut cells.buf)?;
                 let _ = back.send(block); // the integrator may have finished: then dropped
             }
             keep.send();
@@ -529,6 +551,21 @@ impl Evaluator<'_> {
         for (raw, row) in raw.zip(values.chunks_exact_mut(w)) {
             f(&self.layout.sample(raw, &mut meshes), row);
         }
+    }
+}
+
+/// Appends the rows `values` (a row per `ints.len()` values; `ints` tells the integer columns)
+/// as CSV text.
+fn csv_rows(cells: &mut CsvCells, values: &[f64], ints: &[bool]) {
+    for row in values.chunks(ints.len().max(1)) {
+        for (v, &int) in row.iter().zip(ints) {
+            if int {
+                cells.int(*v as i64);
+            } else {
+                cells.num(*v);
+            }
+        }
+        cells.end_row();
     }
 }
 

@@ -153,16 +153,19 @@ impl Signals {
 }
 
 impl Solver {
-    /// The solver section of a run of `case` that ended with `end` after `wall_time_s`.
-    pub fn of(case: &Case, end: &RunEnd, wall_time_s: f64) -> Self {
+    /// The solver section of a run of `sim` that ended with `end` after `wall_time_s`; the
+    /// method is the one used (`"auto"` resolved).
+    pub fn of(sim: &Simulation, end: &RunEnd, wall_time_s: f64) -> Self {
         let st = &end.statistics;
         Self {
-            method: match case.simulation.method {
+            method: match sim.settings.method {
                 crate::dynamics::Method::Dopri5 => "dopri5".into(),
                 crate::dynamics::Method::Rk4 { .. } => "rk4".into(),
+                crate::dynamics::Method::Exact => "exact".into(),
+                crate::dynamics::Method::Auto => "auto".into(),
             },
-            rtol: case.simulation.rtol,
-            atol: case.simulation.atol,
+            rtol: sim.settings.rtol,
+            atol: sim.settings.atol,
             statistics: *st,
             rejected_fraction: st.rejected_steps as f64
                 / (st.accepted_steps + st.rejected_steps).max(1) as f64,

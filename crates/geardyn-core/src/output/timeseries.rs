@@ -274,6 +274,12 @@ impl CsvCells {
         }
     }
 
+    /// Appends to `buf` (cleared first).
+    pub fn from_buffer(mut buf: Vec<u8>) -> Self {
+        buf.clear();
+        Self { buf, first: true }
+    }
+
     #[inline]
     fn sep(&mut self) {
         if !self.first {
