@@ -8,8 +8,10 @@
 //! * `step/dp5_fixed_1000` — 1000 fixed steps of DP5 (6 RHS calls each, dense output, guard
 //!   bound) inside one double-tooth segment; divide by 1000 for one step, by 6000 per stage;
 //! * `step/rk4_fixed_1000` — the same with RK4 (4 RHS calls per step);
-//! * `run/paper_default` — the whole paper case (0.02 s + 0.08 s, rtol 1e-8, atol 1e-12), with a
+//! * `run/paper_default` — the whole paper case with Dormand–Prince (0.02 s + 0.08 s, rtol 1e-8, atol 1e-12), with a
 //!   statistics-only sink;
+//! * `run/paper_exact` — the same case with the exact method (what `cases/paper.toml`'s `auto`
+//!   takes for this concentric pair);
 //! * `run/two_stage_default` — the whole `cases/two-stage.toml` (motor rotor, three shafts, two
 //!   lateral meshes, a load: 29 states with the PI integral; 0.05 s + 0.1 s), the same sink. `bench/run` divides both
 //!   by their simulated time to compare the cost per simulated second.
@@ -32,7 +34,8 @@ impl<M> Observer<12, M> for NoSamples {
 }
 
 fn benches(c: &mut Criterion) {
-    let case = common::paper_case(&[]);
+    // Dormand–Prince (cases/paper.toml's "auto" is the exact method for this pair: `run/paper_exact`).
+    let case = common::paper_case(&["simulation.method=dopri5"]);
     let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let start: [f64; 12] = sim
         .default_start()
@@ -108,6 +111,14 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let mut sink = common::DteStats::default();
             black_box(sim.run(&mut sink).unwrap().statistics.accepted_steps)
+        })
+    });
+    let exact = common::paper_case(&["simulation.method=exact"]);
+    let exact = Simulation::new(exact.pair.as_ref().unwrap(), &exact.simulation);
+    g.bench_function("paper_exact", |b| {
+        b.iter(|| {
+            let mut sink = common::DteStats::default();
+            black_box(exact.run(&mut sink).unwrap().statistics.accepted_steps)
         })
     });
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/two-stage.toml");

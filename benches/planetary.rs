@@ -67,7 +67,10 @@ fn measure(name: &'static str, case: &Case) -> Cost {
 }
 
 fn main() {
-    let pair = measure("pair (cases/paper.toml)", &common::paper_case(&[]));
+    let pair = measure(
+        "pair (cases/paper.toml, Dormand–Prince)",
+        &common::paper_case(&["simulation.method=dopri5"]),
+    );
     let sets = [
         measure(
             "4-planet set (cases/planetary-phasing.toml, rtol 1e-8)",

@@ -52,7 +52,7 @@ fn main() {
         .find_map(|a| a.parse().ok())
         .unwrap_or(64);
 
-    let case = common::paper_case(&[]);
+    let case = common::paper_case(&["simulation.method=dopri5"]);
     let sim = Simulation::new(case.pair.as_ref().unwrap(), &case.simulation);
     let (best, median, stats) = common::time_best_median(50, || {
         sim.run(&mut common::DteStats::default())

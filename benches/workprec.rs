@@ -86,6 +86,7 @@ fn main() {
     let mut points = Vec::new();
     for rtol in [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11] {
         let sets = vec![
+            "simulation.method=dopri5".to_string(),
             format!("simulation.rtol={rtol:e}"),
             format!("simulation.atol={:e}", 1e-4 * rtol),
         ];
@@ -112,6 +113,15 @@ fn main() {
             work,
         });
     }
+    // The exact method (cases/paper.toml's "auto" at ρ = 0): one point, no tolerance.
+    let (error, wall, work) = timed_geardyn(&["simulation.method=exact".to_string()], &d_ref);
+    points.push(Point {
+        solver: "geardyn exact".into(),
+        setting: "matrix exponential".into(),
+        error,
+        wall,
+        work,
+    });
     if let Some(dir) = arg("--scipy") {
         let mut files: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()

@@ -330,7 +330,13 @@ fn undamped_dte_rings_at_the_natural_frequencies() {
 fn paper_case_file_equals_hand_built_pair() {
     let case = geardyn::case::Case::paper();
     assert_eq!(case.pair.as_ref().unwrap(), &paper_pair());
-    assert_eq!(case.simulation, paper_settings());
+    // The file asks for "auto" (the exact method at ρ = 0); the hand-built settings of the
+    // tests say Dormand–Prince, which the file's eccentric variants take.
+    let auto = SimulationSettings {
+        method: geardyn::dynamics::Method::Auto,
+        ..paper_settings()
+    };
+    assert_eq!(case.simulation, auto);
 }
 
 /// Profile-shifted gears (energy model) mesh at the operating pressure angle α′ with

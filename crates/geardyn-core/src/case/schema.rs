@@ -1043,7 +1043,7 @@ pub const KEYS: &[KeyDef] = &[
         "method",
         "-",
         Kind::Choice(&["dopri5", "rk4", "exact", "auto"]),
-        Default::Text("dopri5"),
+        Default::Text("auto"),
         "the integration method (\"exact\": each mode's matrix exponential, for a case linear between switches; \"auto\": exact where it applies, else dopri5)",
     )
     .at("simulation"),

@@ -99,7 +99,7 @@ fn paper_case_resolves_to_table_1_and_model_defaults() {
     );
     assert_eq!(s.initial_state, InitialState::Static);
     assert_eq!((s.rtol, s.atol, s.max_steps), (1e-8, 1e-12, 50_000_000));
-    assert_eq!(s.method, Method::Dopri5);
+    assert_eq!(s.method, Method::Auto);
     assert_eq!(case.output_samples(), 9200);
 }
 
@@ -834,10 +834,13 @@ fn short_run(file: &CaseFile) -> (crate::simulation::Simulation, crate::simulati
 /// instant, so the whole simulated DTE is bit-for-bit the same.
 #[test]
 fn fourier_mean_only_run_is_the_constant_stiffness_run_exactly() {
+    // Both with Dormand–Prince ("auto" would take the exact method for the constant mesh).
     let mut constant = CaseFile::paper();
+    constant.set("simulation.method=dopri5").unwrap();
     constant.set("mesh.model=constant").unwrap();
     constant.set("mesh.stiffness=2.2e8").unwrap();
     let mut fourier = CaseFile::paper();
+    fourier.set("simulation.method=dopri5").unwrap();
     fourier.set("mesh.model=fourier").unwrap();
     fourier.set("mesh.fourier_mean=2.2e8").unwrap();
     let (_, a) = short_run(&constant);
@@ -1850,8 +1853,9 @@ fn exact_method_equals_tight_dormand_prince_on_the_paper_pair() {
         let (exact, st_exact, m) = paper_dte(&[speed, "simulation.method=exact"]);
         assert_eq!(m, Method::Exact);
         let tight = ["simulation.rtol=1e-12", "simulation.atol=1e-17"];
-        let (reference, st_ref, _) = paper_dte(&[speed, tight[0], tight[1]]);
-        let (default, _, _) = paper_dte(&[speed]);
+        let dp5 = "simulation.method=dopri5";
+        let (reference, st_ref, _) = paper_dte(&[speed, dp5, tight[0], tight[1]]);
+        let (default, _, _) = paper_dte(&[speed, dp5]);
         let err = max_difference(&exact, &reference);
         let err_default = max_difference(&default, &reference);
         assert!(err < 1e-15, "{speed}: exact {err:e}");
