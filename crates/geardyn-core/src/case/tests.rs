@@ -1898,3 +1898,52 @@ fn exact_needs_a_linear_case_and_auto_takes_it_where_it_applies() {
         assert_eq!(sim.settings.method, want, "{sets:?}");
     }
 }
+
+/// `cases/two-stage.toml` with a constant motor torque and a balanced load instead of the PI
+/// motor and the constant load torque: a train of a motor rotor, three shafts and two
+/// rectangular-wave meshes that is linear between switches (28 states, run in 32-entry arrays).
+/// The exact method's DTE equals Dormand–Prince at rtol 1e-11 to 2e-15 m (the default
+/// tolerances' error is ~1e-13 m), and its end state the reference's to 1e-8 of each state's size
+/// (the reference's own error in the slowest rates is ~1e-9 of them).
+#[test]
+fn exact_method_equals_tight_dormand_prince_on_a_two_stage_train() {
+    let text = include_str!("../../../../cases/two-stage.toml");
+    let (head, rest) = text.split_once("[motors.drive]").unwrap();
+    let (_, tail) = rest.split_once("[simulation]").unwrap();
+    let linear = format!(
+        "{head}[motors.drive]\non = \"motor_rotor\"\nmodel = \"constant_torque\"\ntorque = 130.0\n\
+         initial_speed_rpm = 1480.0\n\n[loads.process]\non = \"drum\"\nmodel = \"balanced\"\n\n\
+         [simulation]{tail}"
+    );
+    let run = |sets: &[&str]| {
+        let mut file = CaseFile::parse(&linear, "two-stage-linear.toml").unwrap();
+        for s in ["simulation.transient=0.01", "simulation.duration=0.02"]
+            .iter()
+            .chain(sets)
+        {
+            file.set(s).unwrap();
+        }
+        let sim = file.resolve().unwrap().simulation().unwrap();
+        let mut rec = crate::simulation::Recorder::default();
+        let end = sim.run(&mut rec).unwrap();
+        (
+            rec.dte(),
+            end.end.state,
+            sim.settings.method,
+            sim.n_states(),
+        )
+    };
+    let (exact, end_exact, method, n) = run(&[]);
+    assert_eq!((method, n), (Method::Exact, 28));
+    let tight = ["simulation.rtol=1e-11", "simulation.atol=1e-16"];
+    let (reference, end_ref, ..) = run(&["simulation.method=dopri5", tight[0], tight[1]]);
+    assert!(exact.len() > 500);
+    let err = max_difference(&exact, &reference);
+    assert!(err < 2e-15, "{err:e}");
+    for (i, (a, b)) in end_exact.iter().zip(&end_ref).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-8 * b.abs().max(1e-6),
+            "state {i}: {a} vs {b}"
+        );
+    }
+}

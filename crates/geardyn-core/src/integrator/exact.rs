@@ -522,11 +522,10 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
             return None;
         }
         let (n, fl) = (self.n, &self.fields[self.field]);
-        if fl.lines.clear(
-            &fl.coordinates(&self.y, n),
-            &fl.coordinates(y_new, n),
-            span.h,
-        ) {
+        // The lines were read when the field was built; a mode with another guard count (not
+        // one the key names) takes the full checks.
+        let (z0, z1) = (fl.coordinates(&self.y, n), fl.coordinates(y_new, n));
+        if fl.lines.c.len() == n_guards && fl.lines.clear(&z0, &z1, span.h) {
             return None;
         }
         let sys = self.system;
