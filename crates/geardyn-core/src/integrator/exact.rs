@@ -55,6 +55,8 @@ struct Field<const N: usize> {
     key: u64,
     /// The coordinate scales (tolerance weight × power-of-two balancing factor).
     scale: [f64; N],
+    /// Their inverses.
+    inverse: [f64; N],
     /// The value of the constant coordinate.
     aug: f64,
     /// M = [[A, b/aug], [0, 0]] in these coordinates, (n + 1) × (n + 1).
@@ -105,7 +107,7 @@ impl<const N: usize> Field<N> {
     fn coordinates(&self, y: &[f64; N], n: usize) -> [f64; N] {
         let mut z = [0.0; N];
         for i in 0..n {
-            z[i] = y[i] / self.scale[i];
+            z[i] = y[i] * self.inverse[i];
         }
         z
     }
@@ -299,9 +301,14 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         } else {
             f64::INFINITY
         };
+        let mut inverse = [1.0; N];
+        for i in 0..n {
+            inverse[i] = 1.0 / scale[i];
+        }
         Field {
             key,
             scale,
+            inverse,
             aug,
             m,
             norm,
@@ -401,6 +408,15 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
     /// The exact state a time `tau` after the current point (by a kept propagator when
     /// `keep`, else by the Taylor series).
     fn advanced(&mut self, tau: f64, keep: bool) -> [f64; N] {
+        self.advanced_with_coordinates(tau, keep).0
+    }
+
+    /// [`Self::advanced`], with the coordinates of the current and the new state.
+    fn advanced_with_coordinates(
+        &mut self,
+        tau: f64,
+        keep: bool,
+    ) -> ([f64; N], [f64; N], [f64; N]) {
         let n = self.n;
         let slot = if keep { self.propagator(tau) } else { None };
         let fl = &self.fields[self.field];
@@ -420,7 +436,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
             }
             None => out = taylor(&fl.m, fl.norm, tau, &z, fl.aug),
         }
-        fl.state_of(&out, &self.y, n)
+        (fl.state_of(&out, &self.y, n), z, out)
     }
 
     /// One interval (or a mode change); true once the end is reached.
@@ -464,14 +480,14 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         } else {
             (stop - t, stop, true)
         };
-        let y_new = self.advanced(tau, !self.irregular);
+        let (y_new, z0, z1) = self.advanced_with_coordinates(tau, !self.irregular);
         if !finite(&y_new) {
             return Err(IntegrationError::NonFiniteState { time: t_new });
         }
         self.stats.accepted_steps += 1;
         self.last_tau = tau;
         let span = Span { t, h: tau, t_new };
-        if let Some((guard, s, y_ev)) = self.crossing(n_guards, span, &y_new) {
+        if let Some((guard, s, y_ev)) = self.crossing(n_guards, span, &y_new, [&z0, &z1]) {
             self.cross(observer, guard, t + s, y_ev)?;
             return Ok(false);
         }
@@ -517,15 +533,15 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         n_guards: usize,
         span: Span,
         y_new: &[f64; N],
+        [z0, z1]: [&[f64; N]; 2],
     ) -> Option<(usize, f64, [f64; N])> {
         if n_guards == 0 {
             return None;
         }
-        let (n, fl) = (self.n, &self.fields[self.field]);
+        let fl = &self.fields[self.field];
         // The lines were read when the field was built; a mode with another guard count (not
         // one the key names) takes the full checks.
-        let (z0, z1) = (fl.coordinates(&self.y, n), fl.coordinates(y_new, n));
-        if fl.lines.c.len() == n_guards && fl.lines.clear(&z0, &z1, span.h) {
+        if fl.lines.c.len() == n_guards && fl.lines.clear(z0, z1, span.h) {
             return None;
         }
         let sys = self.system;
