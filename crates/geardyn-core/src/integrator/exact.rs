@@ -61,6 +61,8 @@ struct Field<const N: usize> {
     aug: f64,
     /// M = [[A, b/aug], [0, 0]] in these coordinates, (n + 1) × (n + 1).
     m: DMatrix<f64>,
+    /// The first n rows of M by columns (n + 1 of them), for the Taylor series.
+    columns: Vec<[f64; N]>,
     /// ‖M‖₁, for the Taylor sub-steps.
     norm: f64,
     /// Longest interval propagated at once [s]: 1/ρ(A).
@@ -301,6 +303,15 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         } else {
             f64::INFINITY
         };
+        let columns = (0..=n)
+            .map(|j| {
+                let mut c = [0.0; N];
+                for (i, v) in c.iter_mut().enumerate().take(n) {
+                    *v = m[(i, j)];
+                }
+                c
+            })
+            .collect();
         let mut inverse = [1.0; N];
         for i in 0..n {
             inverse[i] = 1.0 / scale[i];
@@ -311,6 +322,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
             inverse,
             aug,
             m,
+            columns,
             norm,
             chunk,
             kept: Vec::new(),
@@ -434,7 +446,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
                     }
                 }
             }
-            None => out = taylor(&fl.m, fl.norm, tau, &z, fl.aug),
+            None => out = taylor(&fl.columns, fl.norm, tau, &z, fl.aug),
         }
         (fl.state_of(&out, &self.y, n), z, out)
     }
@@ -683,40 +695,42 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
 }
 
 /// exp(M·τ)·(z, aug) by its Taylor series, in sub-steps of ‖M·τ‖₁ ≤ ½ (each summed until a
-/// term is below 1e-17 of the sum); the first n components. The last row of M is zero, so the
-/// constant coordinate stays `aug` and enters only the first term.
+/// term is below 1e-17 of the sum); the first n components. `columns` are M's first n rows by
+/// columns, the last one the constant's. M's last row is zero, so the constant coordinate stays
+/// `aug` and enters only the first term.
 fn taylor<const N: usize>(
-    m: &DMatrix<f64>,
+    columns: &[[f64; N]],
     norm: f64,
     tau: f64,
     z: &[f64; N],
     aug: f64,
 ) -> [f64; N] {
-    let n = m.nrows() - 1;
+    let (constant, columns) = columns.split_last().expect("n + 1 columns");
     let pieces = ((norm * tau.abs()) / 0.5).ceil().max(1.0) as usize;
     let h = tau / pieces as f64;
     let mut acc = *z;
-    let mut next = [0.0; N];
     for _ in 0..pieces {
         let mut term = acc;
         let mut term_aug = aug;
         for k in 1..=40 {
-            let c = h / k as f64;
-            for i in 0..n {
-                let mut v = m[(i, n)] * term_aug;
-                for j in 0..n {
-                    v += m[(i, j)] * term[j];
+            let mut next = [0.0; N];
+            for (o, c) in next.iter_mut().zip(constant) {
+                *o = c * term_aug;
+            }
+            for (col, tj) in columns.iter().zip(&term) {
+                for (o, c) in next.iter_mut().zip(col) {
+                    *o += c * tj;
                 }
-                next[i] = c * v;
+            }
+            let c = h / k as f64;
+            let (mut size, mut small) = (0.0f64, 0.0f64);
+            for ((a, t), v) in acc.iter_mut().zip(term.iter_mut()).zip(&next) {
+                size = size.max(a.abs());
+                *t = c * v;
+                *a += *t;
+                small = small.max(t.abs());
             }
             term_aug = 0.0;
-            std::mem::swap(&mut term, &mut next);
-            let size = acc[..n].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let mut small = 0.0f64;
-            for i in 0..n {
-                acc[i] += term[i];
-                small = small.max(term[i].abs());
-            }
             if small <= 1e-17 * size {
                 break;
             }
