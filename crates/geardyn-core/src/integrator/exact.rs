@@ -27,13 +27,17 @@
 //!   (after a located crossing, inside the root search) is propagated by the Taylor series of
 //!   `exp(M·τ)·z` applied to the vector, in sub-steps of norm ≤ ½.
 //! * **Guards.** Intervals are at most `1/ρ(A)` long (ρ the spectral radius: about one radian
-//!   of the fastest mode; longer stops are cut into equal chunks). The guards are checked on the
-//!   cubic Hermite interpolant of each interval's exact end points with the affine bound and
-//!   the 16 interior checks of the Dormand–Prince stepper (`events.rs`), and a crossing found
-//!   there is refined on the exact flow by a safeguarded Newton iteration (the guards are
-//!   affine in y and do not depend on t for these systems, so ġ = g(ẏ) − g(0)). The Hermite
-//!   interpolant is within (ρτ)⁴/384 ≈ 0.3 % of the swing of the fastest mode of the exact
-//!   path; a grazing excursion past a guard shallower than that can be missed.
+//!   of the fastest mode; longer stops are cut into equal chunks). Each mode's guards are read
+//!   off as affine functions of z, with their rates along the field (`GuardLines`), so every
+//!   interval first gets a bound from its end values and rates: on the cubic Hermite
+//!   interpolant of the guard, g ≥ min(g0, g1) − (4/27)·τ·(|ġ0| + |ġ1|), and the interval is
+//!   clear when min(g0, g1) exceeds ¼·τ·(|ġ0| + |ġ1|). Where it is not, the Hermite interpolant
+//!   of the state gets the affine bound and the 16 interior checks of the Dormand–Prince
+//!   stepper (`events.rs`), and a crossing found there is refined on the exact flow by a
+//!   safeguarded Newton iteration (the guards are affine in y and do not depend on t for these
+//!   systems, so ġ = g(ẏ) − g(0)). The Hermite interpolant is within (ρτ)⁴/384 ≈ 0.3 % of the
+//!   swing of the fastest mode of the exact path; a grazing excursion past a guard shallower
+//!   than that can be missed.
 //!
 //! Why hand-written: no Rust ODE crate offers exponential propagation of a switched affine
 //! system with events; nalgebra supplies the matrix exponential and the eigenvalues.
