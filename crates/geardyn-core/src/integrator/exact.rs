@@ -45,6 +45,7 @@
 use nalgebra::DMatrix;
 
 use super::events::GuardScratch;
+use super::stepper::is_finite;
 use super::tableau::{Span, Stages};
 use super::{
     EndPoint, Event, HybridSystem, IntegrationError, Observer, Options, Statistics, MAX_GUARDS,
@@ -191,11 +192,6 @@ where
     })
 }
 
-/// True when no component is infinite or NaN.
-fn finite<const N: usize>(y: &[f64; N]) -> bool {
-    y.iter().all(|v| v.is_finite())
-}
-
 impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
     fn new(
         system: &'a S,
@@ -207,7 +203,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
     ) -> Result<Self, IntegrationError> {
         let mut f = [0.0; N];
         system.derivatives(t0, &y0, &mode0, &mut f);
-        if !finite(&y0) || !finite(&f) {
+        if !is_finite(&y0) || !is_finite(&f) {
             return Err(IntegrationError::NonFiniteState { time: t0 });
         }
         let n = system.active_states().min(N);
@@ -307,15 +303,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         } else {
             f64::INFINITY
         };
-        let columns = (0..=n)
-            .map(|j| {
-                let mut c = [0.0; N];
-                for (i, v) in c.iter_mut().enumerate().take(n) {
-                    *v = m[(i, j)];
-                }
-                c
-            })
-            .collect();
+        let columns = columns_of(&m);
         let mut inverse = [1.0; N];
         for i in 0..n {
             inverse[i] = 1.0 / scale[i];
@@ -406,18 +394,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
         if fl.kept.len() >= MAX_KEPT {
             return None;
         }
-        let e = (&fl.m * tau).exp();
-        let n = fl.m.nrows() - 1;
-        let columns = (0..=n)
-            .map(|j| {
-                let mut c = [0.0; N];
-                for (i, v) in c.iter_mut().enumerate().take(n) {
-                    *v = e[(i, j)];
-                }
-                c
-            })
-            .collect();
-        fl.kept.push((tau, columns));
+        fl.kept.push((tau, columns_of(&(&fl.m * tau).exp())));
         Some(fl.kept.len() - 1)
     }
 
@@ -497,7 +474,7 @@ impl<'a, S: HybridSystem<N>, const N: usize> Exact<'a, S, N> {
             (stop - t, stop, true)
         };
         let (y_new, z0, z1) = self.advanced_with_coordinates(tau, !self.irregular);
-        if !finite(&y_new) {
+        if !is_finite(&y_new) {
             return Err(IntegrationError::NonFiniteState { time: t_new });
         }
         self.stats.accepted_steps += 1;
@@ -741,6 +718,20 @@ fn taylor<const N: usize>(
         }
     }
     acc
+}
+
+/// The first n rows of an (n + 1) × (n + 1) matrix by columns, each an array of the state's size.
+fn columns_of<const N: usize>(m: &DMatrix<f64>) -> Vec<[f64; N]> {
+    let n = m.nrows() - 1;
+    (0..=n)
+        .map(|j| {
+            let mut c = [0.0; N];
+            for (i, v) in c.iter_mut().enumerate().take(n) {
+                *v = m[(i, j)];
+            }
+            c
+        })
+        .collect()
 }
 
 /// ‖A‖₁, the largest column sum.

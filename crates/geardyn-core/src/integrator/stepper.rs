@@ -283,7 +283,7 @@ pub struct Stepper<'a, S: HybridSystem<N>, const N: usize> {
 /// sums and no early exit, so that the check (on every attempt) vectorises.
 #[inline(always)]
 #[allow(clippy::eq_op)]
-fn is_finite<const N: usize>(y: &[f64; N]) -> bool {
+pub(super) fn is_finite<const N: usize>(y: &[f64; N]) -> bool {
     let mut acc = [0.0f64; 4];
     for (i, v) in y.iter().enumerate() {
         acc[i % 4] += v - v;
